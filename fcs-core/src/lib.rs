@@ -1,0 +1,25 @@
+//! # fcs-core — flight controller for very flexible flying wings
+//!
+//! `no_std`, allocation-free, panic-free implementation of §III of Raghavan & Patil, "Flight
+//! Control for Flexible, High-Aspect-Ratio Flying Wings" (JGCD 33(1), 2010): deformed-shape and
+//! mean-axis reconstruction from strain sensors, Park–Deyst–How L1 guidance, multistep nonlinear
+//! dynamic inversion and control allocation. Frames and names follow `docs/NOTATION.md`.
+#![no_std]
+#![forbid(unsafe_code)]
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing,
+        clippy::unreachable,
+        clippy::todo,
+        clippy::unimplemented,
+        clippy::arithmetic_side_effects
+    )
+)]
+
+pub mod real;
+
+pub use real::Real;

@@ -1,0 +1,3 @@
+//! # hal — message contract, hardware abstraction and wire codec
+#![no_std]
+#![forbid(unsafe_code)]

@@ -1,0 +1,1 @@
+//! Unsteady strip aerodynamics (Peters finite-state inflow). See `docs/theory/aero.md`.

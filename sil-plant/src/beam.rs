@@ -1,0 +1,1 @@
+//! Geometrically exact nonlinear beam. See `docs/theory/beam.md`.

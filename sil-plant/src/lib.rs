@@ -1,0 +1,8 @@
+//! # sil-plant — aeroelastic plant of the flexible flying wing
+//!
+//! Geometrically exact nonlinear beam in free flight with gravity, unsteady strip aerodynamics
+//! with Peters finite-state inflow, trim, linearized stability and sensor/actuator models.
+//! Physics (residuals, Jacobians, outputs) is kept apart from solvers and I/O.
+
+pub mod aero;
+pub mod beam;

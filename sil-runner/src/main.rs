@@ -1,0 +1,4 @@
+//! `sil-runner`: SIL orchestration.
+fn main() {
+    println!("sil-runner: not yet implemented");
+}
