@@ -15,11 +15,14 @@
         clippy::indexing_slicing,
         clippy::unreachable,
         clippy::todo,
-        clippy::unimplemented,
-        clippy::arithmetic_side_effects
+        clippy::unimplemented
     )
 )]
 
+pub mod guidance;
+pub mod kinematics;
+pub mod mean_axis;
 pub mod real;
+pub mod shape;
 
 pub use real::Real;

@@ -1,0 +1,1 @@
+//! Deformed reference-line reconstruction from strain-sensor curvatures.
