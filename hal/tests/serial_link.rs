@@ -26,7 +26,7 @@ impl ByteStream for Pipe {
         for b in bytes {
             let n = self.sent.get() + 1;
             self.sent.set(n);
-            let b = if self.corrupt_every != 0 && n % self.corrupt_every == 0 {
+            let b = if self.corrupt_every != 0 && n.is_multiple_of(self.corrupt_every) {
                 b ^ 0x5a
             } else {
                 *b
