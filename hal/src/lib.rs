@@ -39,6 +39,8 @@ pub mod messages;
 pub mod sequence;
 pub mod serial;
 pub mod traits;
+#[cfg(feature = "host")]
+pub mod transport;
 
 pub use messages::{
     ActuatorCommand, AirData, ControllerMode, ENGINE_COUNT, Gains, Gnss, MAX_STRAIN_STATIONS,

@@ -1,0 +1,1 @@
+//! iceoryx2 host transport (feature `host`). See `docs/transport.md`.
