@@ -19,9 +19,13 @@
     )
 )]
 
+pub mod allocation;
 pub mod guidance;
+pub mod health;
 pub mod kinematics;
 pub mod mean_axis;
+pub mod model;
+pub mod ndi;
 pub mod real;
 pub mod shape;
 

@@ -1,0 +1,1 @@
+//! Control allocation: common and differential thrust, symmetric and differential flap, saturation.

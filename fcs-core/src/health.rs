@@ -1,0 +1,1 @@
+//! Input-channel health monitoring and the hold-last / safe-mode logic.
