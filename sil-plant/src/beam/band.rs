@@ -1,0 +1,177 @@
+//! Banded matrix with in-place LU factorisation (partial pivoting), LAPACK `gbtrf` layout.
+//!
+//! The beam unknowns are ordered node/element/node/…, so the Jacobian is banded with half
+//! bandwidth 14 (docs/theory/beam.md §6): factorisation costs O(n), no allocation after `new`.
+
+/// Error of a banded factorisation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SingularMatrix {
+    /// Column where a zero pivot was met.
+    pub column: usize,
+}
+
+/// Square banded matrix, `kl` sub- and `ku` super-diagonals, with room for pivoting fill-in.
+#[derive(Debug, Clone)]
+pub struct BandMatrix {
+    n: usize,
+    kl: usize,
+    ku: usize,
+    ld: usize,
+    a: Vec<f64>,
+    piv: Vec<usize>,
+}
+
+impl BandMatrix {
+    /// Zero matrix of size `n`.
+    pub fn new(n: usize, kl: usize, ku: usize) -> Self {
+        let ld = 2 * kl + ku + 1;
+        BandMatrix {
+            n,
+            kl,
+            ku,
+            ld,
+            a: vec![0.0; ld * n],
+            piv: vec![0; n],
+        }
+    }
+    /// Dimension.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+    #[inline]
+    fn idx(&self, i: usize, j: usize) -> usize {
+        (self.kl + self.ku + i - j) + j * self.ld
+    }
+    /// Sets all entries to zero (keeps the allocation).
+    pub fn clear(&mut self) {
+        self.a.iter_mut().for_each(|x| *x = 0.0);
+    }
+    /// True if (i, j) lies inside the stored band.
+    #[inline]
+    pub fn in_band(&self, i: usize, j: usize) -> bool {
+        i < self.n && j < self.n && i <= j + self.kl && j <= i + self.ku
+    }
+    /// Adds `v` at (i, j); panics outside the band (a structural bug).
+    #[inline]
+    pub fn add(&mut self, i: usize, j: usize, v: f64) {
+        assert!(self.in_band(i, j), "entry ({i},{j}) outside band");
+        let k = self.idx(i, j);
+        self.a[k] += v;
+    }
+    /// Entry (i, j) (zero outside the band). Valid before factorisation.
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        if self.in_band(i, j) {
+            self.a[self.idx(i, j)]
+        } else {
+            0.0
+        }
+    }
+    /// y = A x (before factorisation).
+    pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
+        for (i, yi) in y.iter_mut().enumerate().take(self.n) {
+            let j0 = i.saturating_sub(self.kl);
+            let j1 = (i + self.ku).min(self.n - 1);
+            *yi = (j0..=j1).map(|j| self.a[self.idx(i, j)] * x[j]).sum();
+        }
+    }
+    /// In-place LU with partial pivoting.
+    pub fn factorize(&mut self) -> Result<(), SingularMatrix> {
+        let n = self.n;
+        let (kl, ku) = (self.kl, self.ku);
+        for k in 0..n {
+            let imax = (k + kl).min(n - 1);
+            let mut p = k;
+            let mut best = self.a[self.idx(k, k)].abs();
+            for i in k + 1..=imax {
+                let v = self.a[self.idx(i, k)].abs();
+                if v > best {
+                    best = v;
+                    p = i;
+                }
+            }
+            self.piv[k] = p;
+            if best == 0.0 || !best.is_finite() {
+                return Err(SingularMatrix { column: k });
+            }
+            let jmax = (k + kl + ku).min(n - 1);
+            if p != k {
+                for j in k..=jmax {
+                    let (a, b) = (self.idx(k, j), self.idx(p, j));
+                    self.a.swap(a, b);
+                }
+            }
+            let inv = 1.0 / self.a[self.idx(k, k)];
+            for i in k + 1..=imax {
+                let ik = self.idx(i, k);
+                let l = self.a[ik] * inv;
+                self.a[ik] = l;
+                if l != 0.0 {
+                    for j in k + 1..=jmax {
+                        let kj = self.a[self.idx(k, j)];
+                        let ij = self.idx(i, j);
+                        self.a[ij] -= l * kj;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+    /// Solves A x = b in place after [`factorize`](Self::factorize).
+    pub fn solve_in_place(&self, b: &mut [f64]) {
+        let n = self.n;
+        let (kl, ku) = (self.kl, self.ku);
+        for k in 0..n {
+            let p = self.piv[k];
+            if p != k {
+                b.swap(k, p);
+            }
+            let bk = b[k];
+            for i in k + 1..=(k + kl).min(n - 1) {
+                b[i] -= self.a[self.idx(i, k)] * bk;
+            }
+        }
+        for k in (0..n).rev() {
+            let mut s = b[k];
+            for j in k + 1..=(k + kl + ku).min(n - 1) {
+                s -= self.a[self.idx(k, j)] * b[j];
+            }
+            b[k] = s / self.a[self.idx(k, k)];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn band_lu_solves_with_pivoting() {
+        let n = 40;
+        let (kl, ku) = (3, 2);
+        let mut a = BandMatrix::new(n, kl, ku);
+        let mut seed = 1u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 33) as f64 / (1u64 << 31) as f64) - 0.5
+        };
+        for i in 0..n {
+            for j in i.saturating_sub(kl)..=(i + ku).min(n - 1) {
+                // Small diagonal forces pivoting.
+                a.add(i, j, if i == j { 1e-3 * rnd() } else { rnd() });
+            }
+        }
+        let x: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
+        let mut b = vec![0.0; n];
+        a.mul_vec(&x, &mut b);
+        a.factorize().unwrap();
+        a.solve_in_place(&mut b);
+        let err = x
+            .iter()
+            .zip(&b)
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0, f64::max);
+        assert!(err < 1e-9, "err {err}");
+    }
+}

@@ -1,0 +1,586 @@
+//! Physics of the discrete beam: element and node residual contributions, the distributed-load
+//! interface, and a generic assembler (residual + element-local finite-difference Jacobian into a
+//! band matrix). Solvers (statics, modes, dynamics) only supply a [`LocalProblem`].
+//!
+//! Discretisation (docs/theory/beam.md §4): nodes carry the frame `c_bi` (inertial -> local,
+//! a full 3x3 matrix) and position `r_i`; element `e` (nodes e, e+1) carries the internal force
+//! `F` in its midpoint frame. The element curvature is constant, `K = -log(C_{e+1} (Q C_e)^T)/ds`,
+//! so `C_{e+1} = exp(-K~ ds) Q C_e` holds exactly (Hodges 2003, C' = -K~C) and circles are exact.
+
+use super::band::BandMatrix;
+use super::model::{BeamModel, Boundary};
+use super::so3::{self, skew};
+use nalgebra::{Matrix3, Vector3};
+
+/// Unknowns per node: [δr_i (3), δθ_b (3)] in statics, [v_i, ω_b] in dynamics.
+pub const NODE_DOF: usize = 6;
+/// Unknowns per element: internal force F in the element midpoint frame (N).
+pub const ELEM_DOF: usize = 3;
+/// Block stride: node n at `9 n`, element e at `9 e + 6`.
+pub const BLOCK: usize = NODE_DOF + ELEM_DOF;
+/// Lower = upper half bandwidth of the Jacobian for this ordering.
+pub const HALF_BAND: usize = 14;
+
+/// Offset of node `n`'s unknowns / residual rows.
+#[inline]
+pub fn node_offset(n: usize) -> usize {
+    BLOCK * n
+}
+/// Offset of element `e`'s unknowns / residual rows.
+#[inline]
+pub fn elem_offset(e: usize) -> usize {
+    BLOCK * e + NODE_DOF
+}
+/// Total number of unknowns for `n_nodes` nodes.
+#[inline]
+pub fn n_unknowns(n_nodes: usize) -> usize {
+    BLOCK * n_nodes - ELEM_DOF
+}
+
+/// Full state of the beam (positions, frames, velocities, element forces).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BeamState {
+    /// Time (s).
+    pub t_s: f64,
+    /// Node frames, inertial -> local B (`c_bi`).
+    pub c_bi: Vec<Matrix3<f64>>,
+    /// Node reference-point positions, inertial (m).
+    pub r_i_m: Vec<Vector3<f64>>,
+    /// Node reference-point velocities, inertial (m/s).
+    pub v_i_m_s: Vec<Vector3<f64>>,
+    /// Node angular velocities, node frame B (rad/s).
+    pub omega_b_rad_s: Vec<Vector3<f64>>,
+    /// Element internal forces, element midpoint frame (N).
+    pub force_b_n: Vec<Vector3<f64>>,
+}
+
+impl BeamState {
+    /// Undeformed, motionless state: sweeps `C_{n+1} = exp(-k~ ds) Q C_n` from the root.
+    pub fn undeformed(model: &BeamModel) -> Self {
+        let nn = model.n_nodes();
+        let mut c = Vec::with_capacity(nn);
+        let mut r = Vec::with_capacity(nn);
+        c.push(model.root_c_bi);
+        r.push(model.root_position_i_m);
+        for (e, el) in model.elements.iter().enumerate() {
+            let cs = el.kink * c[e];
+            let k = el.k0_b_1_m;
+            let ds = el.ds_m;
+            c.push(so3::exp(&(-k * ds)) * cs);
+            let dr = cs.transpose() * so3::texp(&(k * ds)) * Vector3::x() * ds;
+            r.push(r[e] + dr);
+        }
+        BeamState {
+            t_s: 0.0,
+            c_bi: c,
+            r_i_m: r,
+            v_i_m_s: vec![Vector3::zeros(); nn],
+            omega_b_rad_s: vec![Vector3::zeros(); nn],
+            force_b_n: vec![Vector3::zeros(); model.n_elements()],
+        }
+    }
+    /// Adds a rigid-body velocity field `v0 + ω0 × (r - about)` (inertial) to all nodes.
+    pub fn add_rigid_velocity(
+        &mut self,
+        v0_i: &Vector3<f64>,
+        omega0_i: &Vector3<f64>,
+        about_i: &Vector3<f64>,
+    ) {
+        for n in 0..self.r_i_m.len() {
+            self.v_i_m_s[n] += v0_i + omega0_i.cross(&(self.r_i_m[n] - about_i));
+            self.omega_b_rad_s[n] += self.c_bi[n] * omega0_i;
+        }
+    }
+}
+
+/// Configuration of one node as seen by the element and node physics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NodeConfig {
+    /// Frame, inertial -> B.
+    pub c_bi: Matrix3<f64>,
+    /// Position, inertial (m).
+    pub r_i: Vector3<f64>,
+    /// Velocity, inertial (m/s).
+    pub v_i: Vector3<f64>,
+    /// Angular velocity, B (rad/s).
+    pub omega_b: Vector3<f64>,
+}
+
+/// Element kinematics handed to distributed-load models (aerodynamics, issue 4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ElementKinematics {
+    /// Element index.
+    pub element: usize,
+    /// Element length (m).
+    pub ds_m: f64,
+    /// Midpoint frame, inertial -> B.
+    pub c_bi: Matrix3<f64>,
+    /// Midpoint position, inertial (m).
+    pub r_i_m: Vector3<f64>,
+    /// Midpoint velocity of the reference line, midpoint B components (m/s).
+    pub velocity_b_m_s: Vector3<f64>,
+    /// Angular velocity, midpoint B components (rad/s).
+    pub omega_b_rad_s: Vector3<f64>,
+    /// Total curvature K = k + κ, B (1/m).
+    pub curvature_b_1_m: Vector3<f64>,
+}
+
+/// Distributed loads per unit length on each element, midpoint frame B components.
+///
+/// Jacobian contributions are obtained by the assembler's element-local finite differences,
+/// which perturb exactly the node states this function sees; a model with its own states
+/// (inflow) will add element-local unknowns in the same way (docs/theory/beam.md §8).
+pub trait DistributedLoads {
+    /// Returns (force per length N/m, moment per length N m/m), both in the midpoint frame.
+    fn element_loads(
+        &self,
+        model: &BeamModel,
+        kin: &ElementKinematics,
+        t_s: f64,
+    ) -> (Vector3<f64>, Vector3<f64>);
+}
+
+/// No distributed loads.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoLoads;
+
+impl DistributedLoads for NoLoads {
+    fn element_loads(
+        &self,
+        _model: &BeamModel,
+        _kin: &ElementKinematics,
+        _t_s: f64,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        (Vector3::zeros(), Vector3::zeros())
+    }
+}
+
+/// Output of one element evaluation: loads the element exerts on its two nodes (inertial) and
+/// its compatibility residual.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ElementOut {
+    /// Force on node a (N), inertial.
+    pub force_a: Vector3<f64>,
+    /// Moment on node a about its reference point (N m), inertial.
+    pub moment_a: Vector3<f64>,
+    /// Force on node b (N), inertial.
+    pub force_b: Vector3<f64>,
+    /// Moment on node b (N m), inertial.
+    pub moment_b: Vector3<f64>,
+    /// Position compatibility `(r_b - r_a - ∫ C^T (e1 + γ) ds)/ds` (dimensionless).
+    pub compat: Vector3<f64>,
+}
+
+/// Element geometry derived from its two node frames (shared by residual and outputs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ElementGeometry {
+    /// Start frame `Q C_a`.
+    pub c_start: Matrix3<f64>,
+    /// Midpoint frame.
+    pub c_mid: Matrix3<f64>,
+    /// Total curvature K (B, 1/m).
+    pub k: Vector3<f64>,
+    /// Elastic curvature κ = K − k0.
+    pub kappa: Vector3<f64>,
+    /// Moment from the constitutive law κ = M/EI (midpoint B, N m).
+    pub moment_b: Vector3<f64>,
+}
+
+/// Curvature and moment of element `e` from its node frames.
+#[inline]
+pub fn element_geometry(
+    model: &BeamModel,
+    e: usize,
+    ca: &Matrix3<f64>,
+    cb: &Matrix3<f64>,
+) -> ElementGeometry {
+    let el = &model.elements[e];
+    let c_start = el.kink * ca;
+    let phi = so3::log(&(cb * c_start.transpose()));
+    let k = -phi / el.ds_m;
+    let kappa = k - el.k0_b_1_m;
+    let moment_b = model.section(e).moment_of_kappa(&kappa);
+    let c_mid = so3::exp(&(phi * 0.5)) * c_start;
+    ElementGeometry {
+        c_start,
+        c_mid,
+        k,
+        kappa,
+        moment_b,
+    }
+}
+
+/// Evaluates element `e` between node configurations `a`, `b` with internal force `f_b`.
+pub fn element_eval(
+    model: &BeamModel,
+    e: usize,
+    a: &NodeConfig,
+    b: &NodeConfig,
+    f_b: &Vector3<f64>,
+    loads: &dyn DistributedLoads,
+    t_s: f64,
+) -> ElementOut {
+    let ds = model.elements[e].ds_m;
+    let g = element_geometry(model, e, &a.c_bi, &b.c_bi);
+    let ee = Vector3::x() + model.section(e).gamma_of_force(f_b);
+    let cst = g.c_start.transpose();
+    let dr_full = cst * (so3::texp(&(g.k * ds)) * ee) * ds;
+    let compat = (b.r_i - a.r_i - dr_full) / ds;
+    let r_mid = a.r_i + cst * (so3::texp(&(g.k * (0.5 * ds))) * ee) * (0.5 * ds);
+    let cmt = g.c_mid.transpose();
+    let f_i = cmt * f_b;
+    let m_i = cmt * g.moment_b;
+    let mut out = ElementOut {
+        force_a: f_i,
+        moment_a: m_i - (a.r_i - r_mid).cross(&f_i),
+        force_b: -f_i,
+        moment_b: -(m_i - (b.r_i - r_mid).cross(&f_i)),
+        compat,
+    };
+    // Distributed loads, lumped half to each node with the lever arm of the half-element centroid.
+    let v_mid = g.c_mid * ((a.v_i + b.v_i) * 0.5);
+    let w_mid = g.c_mid * (a.c_bi.transpose() * a.omega_b + b.c_bi.transpose() * b.omega_b) * 0.5;
+    let kin = ElementKinematics {
+        element: e,
+        ds_m: ds,
+        c_bi: g.c_mid,
+        r_i_m: r_mid,
+        velocity_b_m_s: v_mid,
+        omega_b_rad_s: w_mid,
+        curvature_b_1_m: g.k,
+    };
+    let (fl, ml) = loads.element_loads(model, &kin, t_s);
+    if fl != Vector3::zeros() || ml != Vector3::zeros() {
+        let fh = cmt * fl * (0.5 * ds);
+        let mh = cmt * ml * (0.5 * ds);
+        out.force_a += fh;
+        out.force_b += fh;
+        out.moment_a += mh + ((r_mid - a.r_i) * 0.5).cross(&fh);
+        out.moment_b += mh + ((r_mid - b.r_i) * 0.5).cross(&fh);
+    }
+    out
+}
+
+/// External nodal loads at configuration `cfg`: point loads (scaled by `load_factor`) and gravity
+/// on the node mass at its cg (also scaled). Returns (force inertial N, moment about the node N m).
+pub fn node_external(
+    model: &BeamModel,
+    n: usize,
+    cfg: &NodeConfig,
+    load_factor: f64,
+    gravity_factor: f64,
+    t_s: f64,
+) -> (Vector3<f64>, Vector3<f64>) {
+    let mut f = Vector3::zeros();
+    let mut m = Vector3::zeros();
+    let ct = cfg.c_bi.transpose();
+    for pl in &model.point_loads {
+        if pl.node == n {
+            f += (pl.force_i_n + ct * pl.force_b_n) * load_factor;
+            m += (pl.moment_i_n_m + ct * pl.moment_b_n_m) * load_factor;
+        }
+    }
+    if model.gravity_i_m_s2 != Vector3::zeros() && gravity_factor != 0.0 {
+        let nm = model.node_mass(n, t_s);
+        let g = model.gravity_i_m_s2 * gravity_factor;
+        f += g * nm.m;
+        m += (ct * nm.m_xi_b).cross(&g);
+    }
+    (f, m)
+}
+
+/// Inertial-frame momenta of a node: p = m v + m ω_i × ξ_i, h (about the reference point)
+/// = m ξ_i × v + C^T J ω_b.
+pub fn node_momenta(
+    model: &BeamModel,
+    n: usize,
+    c_bi: &Matrix3<f64>,
+    v_i: &Vector3<f64>,
+    omega_b: &Vector3<f64>,
+    t_s: f64,
+) -> (Vector3<f64>, Vector3<f64>) {
+    let nm = model.node_mass(n, t_s);
+    let ct = c_bi.transpose();
+    let mxi = ct * nm.m_xi_b;
+    let w_i = ct * omega_b;
+    (
+        v_i * nm.m + w_i.cross(&mxi),
+        mxi.cross(v_i) + ct * (nm.j_b * omega_b),
+    )
+}
+
+/// A problem (static load step or time step) seen by the generic assembler: it maps local
+/// perturbations of the unknowns to node configurations and supplies node-local residual terms.
+pub trait LocalProblem {
+    /// Node configuration for element evaluation when node `n`'s unknowns are perturbed by `du`.
+    fn node_config(&self, n: usize, du: &[f64; NODE_DOF]) -> NodeConfig;
+    /// Element force (midpoint B) with perturbation `df`.
+    fn elem_force(&self, e: usize, df: &Vector3<f64>) -> Vector3<f64>;
+    /// Node-local residual terms (external loads, inertia) in physical units: (force N, moment N m).
+    fn node_local(
+        &self,
+        n: usize,
+        du: &[f64; NODE_DOF],
+        cfg: &NodeConfig,
+    ) -> (Vector3<f64>, Vector3<f64>);
+    /// Residual of a constrained node (clamped root), dimensionless; `None` if the node is free.
+    fn constrained(&self, n: usize, du: &[f64; NODE_DOF]) -> Option<[f64; NODE_DOF]>;
+    /// Finite-difference steps for node unknowns (6) and element forces.
+    fn fd_steps(&self, e_or_n: usize) -> ([f64; NODE_DOF], f64);
+    /// Time for load models (s).
+    fn time_s(&self) -> f64;
+}
+
+/// Residual scaling: forces by `force_ref`, moments by `force_ref * length_ref`.
+#[inline]
+fn scales(model: &BeamModel) -> (f64, f64) {
+    let sf = 1.0 / model.force_ref_n;
+    (sf, sf / model.length_ref_m)
+}
+
+const ZERO6: [f64; NODE_DOF] = [0.0; NODE_DOF];
+
+/// Whether node `n` is clamped under the model's boundary condition.
+#[inline]
+pub fn is_clamped(model: &BeamModel, n: usize) -> bool {
+    n == 0 && model.boundary == Boundary::ClampedFree
+}
+
+/// Assembles the (scaled, dimensionless) residual into `out` (length `n_unknowns`).
+pub fn assemble_residual(
+    model: &BeamModel,
+    p: &dyn LocalProblem,
+    loads: &dyn DistributedLoads,
+    out: &mut [f64],
+) {
+    out.iter_mut().for_each(|x| *x = 0.0);
+    let (sf, sm) = scales(model);
+    let t = p.time_s();
+    for e in 0..model.n_elements() {
+        let a = p.node_config(e, &ZERO6);
+        let b = p.node_config(e + 1, &ZERO6);
+        let f = p.elem_force(e, &Vector3::zeros());
+        let o = element_eval(model, e, &a, &b, &f, loads, t);
+        add_element_rows(model, e, &o, 1.0, sf, sm, out);
+    }
+    for n in 0..model.n_nodes() {
+        let o = node_offset(n);
+        if let Some(c) = p.constrained(n, &ZERO6) {
+            out[o..o + NODE_DOF].copy_from_slice(&c);
+            continue;
+        }
+        let cfg = p.node_config(n, &ZERO6);
+        let (f, m) = p.node_local(n, &ZERO6, &cfg);
+        for i in 0..3 {
+            out[o + i] += f[i] * sf;
+            out[o + 3 + i] += m[i] * sm;
+        }
+    }
+}
+
+#[inline]
+fn add_element_rows(
+    model: &BeamModel,
+    e: usize,
+    o: &ElementOut,
+    w: f64,
+    sf: f64,
+    sm: f64,
+    out: &mut [f64],
+) {
+    let (na, nb, ec) = (node_offset(e), node_offset(e + 1), elem_offset(e));
+    for i in 0..3 {
+        if !is_clamped(model, e) {
+            out[na + i] += w * o.force_a[i] * sf;
+            out[na + 3 + i] += w * o.moment_a[i] * sm;
+        }
+        out[nb + i] += w * o.force_b[i] * sf;
+        out[nb + 3 + i] += w * o.moment_b[i] * sm;
+        out[ec + i] += w * o.compat[i];
+    }
+}
+
+/// Element contribution as a 15-vector in local row order [node a (6), element (3), node b (6)].
+fn element_local_rows(o: &ElementOut, sf: f64, sm: f64, clamp_a: bool) -> [f64; 15] {
+    let mut r = [0.0; 15];
+    for i in 0..3 {
+        if !clamp_a {
+            r[i] = o.force_a[i] * sf;
+            r[3 + i] = o.moment_a[i] * sm;
+        }
+        r[6 + i] = o.compat[i];
+        r[9 + i] = o.force_b[i] * sf;
+        r[12 + i] = o.moment_b[i] * sm;
+    }
+    r
+}
+
+/// Assembles the Jacobian of [`assemble_residual`] by element-local central differences
+/// (15 local unknowns per element, 6 per node): O(n) cost, no allocation.
+pub fn assemble_jacobian(
+    model: &BeamModel,
+    p: &dyn LocalProblem,
+    loads: &dyn DistributedLoads,
+    jac: &mut BandMatrix,
+) {
+    jac.clear();
+    let (sf, sm) = scales(model);
+    let t = p.time_s();
+    for e in 0..model.n_elements() {
+        let base = node_offset(e); // local column/row j maps to global base + j
+        let clamp_a = is_clamped(model, e);
+        let (hn_a, hf) = p.fd_steps(e);
+        let (hn_b, _) = p.fd_steps(e + 1);
+        let a0 = p.node_config(e, &ZERO6);
+        let b0 = p.node_config(e + 1, &ZERO6);
+        let f0 = p.elem_force(e, &Vector3::zeros());
+        for j in 0..15 {
+            let mut rows = [[0.0; 15]; 2];
+            for (k, sgn) in [1.0, -1.0].into_iter().enumerate() {
+                let (mut a, mut b, mut f) = (a0, b0, f0);
+                let h;
+                if j < 6 {
+                    let mut du = ZERO6;
+                    h = hn_a[j];
+                    du[j] = sgn * h;
+                    a = p.node_config(e, &du);
+                } else if j < 9 {
+                    let mut df = Vector3::zeros();
+                    h = hf;
+                    df[j - 6] = sgn * h;
+                    f = p.elem_force(e, &df);
+                } else {
+                    let mut du = ZERO6;
+                    h = hn_b[j - 9];
+                    du[j - 9] = sgn * h;
+                    b = p.node_config(e + 1, &du);
+                }
+                let o = element_eval(model, e, &a, &b, &f, loads, t);
+                let r = element_local_rows(&o, sf, sm, clamp_a);
+                rows[k] = r.map(|x| x / (2.0 * h));
+            }
+            for i in 0..15 {
+                let d = rows[0][i] - rows[1][i];
+                if d != 0.0 {
+                    jac.add(base + i, base + j, d);
+                }
+            }
+        }
+    }
+    for n in 0..model.n_nodes() {
+        let o = node_offset(n);
+        let (hn, _) = p.fd_steps(n);
+        let constrained = p.constrained(n, &ZERO6).is_some();
+        for j in 0..NODE_DOF {
+            let mut du = ZERO6;
+            du[j] = hn[j];
+            let rp = node_rows(p, n, &du, constrained, sf, sm);
+            du[j] = -hn[j];
+            let rm = node_rows(p, n, &du, constrained, sf, sm);
+            for i in 0..NODE_DOF {
+                let d = (rp[i] - rm[i]) / (2.0 * hn[j]);
+                if d != 0.0 {
+                    jac.add(o + i, o + j, d);
+                }
+            }
+        }
+    }
+}
+
+fn node_rows(
+    p: &dyn LocalProblem,
+    n: usize,
+    du: &[f64; NODE_DOF],
+    constrained: bool,
+    sf: f64,
+    sm: f64,
+) -> [f64; NODE_DOF] {
+    if constrained {
+        return p.constrained(n, du).unwrap_or(ZERO6);
+    }
+    let cfg = p.node_config(n, du);
+    let (f, m) = p.node_local(n, du, &cfg);
+    [
+        f[0] * sf,
+        f[1] * sf,
+        f[2] * sf,
+        m[0] * sm,
+        m[1] * sm,
+        m[2] * sm,
+    ]
+}
+
+/// Elastic strain energy (J) of a configuration: Σ ½ ds (κ·Dκ + γ·S⁻¹γ), with γ recovered
+/// from the positions for compliant components.
+pub fn strain_energy(model: &BeamModel, c_bi: &[Matrix3<f64>], r_i: &[Vector3<f64>]) -> f64 {
+    let mut u = 0.0;
+    for e in 0..model.n_elements() {
+        let ds = model.elements[e].ds_m;
+        let g = element_geometry(model, e, &c_bi[e], &c_bi[e + 1]);
+        let sec = model.section(e);
+        u += 0.5 * ds * g.kappa.dot(&sec.moment_of_kappa(&g.kappa));
+        if sec.axial_shear_n.iter().any(|x| x.is_some()) {
+            let t = so3::texp(&(g.k * ds));
+            if let Some(ti) = t.try_inverse() {
+                let gam = ti * (g.c_start * (r_i[e + 1] - r_i[e])) / ds - Vector3::x();
+                for i in 0..3 {
+                    if let Some(k) = sec.axial_shear_n[i] {
+                        u += 0.5 * ds * k * gam[i] * gam[i];
+                    }
+                }
+            }
+        }
+    }
+    u
+}
+
+/// Kinetic energy (J), total linear momentum (N s) and angular momentum about the inertial
+/// origin (N m s), inertial components.
+pub fn kinetic_and_momenta(
+    model: &BeamModel,
+    s: &BeamState,
+    t_s: f64,
+) -> (f64, Vector3<f64>, Vector3<f64>) {
+    let mut ke = 0.0;
+    let mut pt = Vector3::zeros();
+    let mut lt = Vector3::zeros();
+    for n in 0..model.n_nodes() {
+        let (p, h) = node_momenta(
+            model,
+            n,
+            &s.c_bi[n],
+            &s.v_i_m_s[n],
+            &s.omega_b_rad_s[n],
+            t_s,
+        );
+        let w_i = s.c_bi[n].transpose() * s.omega_b_rad_s[n];
+        ke += 0.5 * (s.v_i_m_s[n].dot(&p) + w_i.dot(&h));
+        pt += p;
+        lt += h + s.r_i_m[n].cross(&p);
+    }
+    (ke, pt, lt)
+}
+
+/// Gravitational potential energy (J) = −Σ m g·(r + ξ_i).
+pub fn gravity_energy(model: &BeamModel, s: &BeamState, t_s: f64) -> f64 {
+    let g = model.gravity_i_m_s2;
+    (0..model.n_nodes())
+        .map(|n| {
+            let nm = model.node_mass(n, t_s);
+            -g.dot(&(s.r_i_m[n] * nm.m + s.c_bi[n].transpose() * nm.m_xi_b))
+        })
+        .sum()
+}
+
+/// Rotation-vector perturbation used by solvers: `C <- exp(-δθ~) C` (δθ in B components), so
+/// that ω_b = dθ/dt to first order.
+#[inline]
+pub fn perturb_frame(c: &Matrix3<f64>, dtheta_b: &Vector3<f64>) -> Matrix3<f64> {
+    so3::exp(&(-dtheta_b)) * c
+}
+
+/// Cross-product matrix helper re-exported for solvers.
+#[inline]
+pub fn cross(a: &Vector3<f64>) -> Matrix3<f64> {
+    skew(a)
+}
