@@ -38,6 +38,7 @@
 //! Everything is allocation-free, panic-free, loop-bounded and generic over [`Real`]; non-finite
 //! or out-of-range inputs give finite neutral outputs and [`GuidanceStatus::InvalidInput`].
 
+use hal::{PathKind, PathSpec};
 use nalgebra::{Vector2, Vector3};
 
 use crate::Real;
@@ -119,15 +120,10 @@ pub enum PathError {
     BadPointCount,
 }
 
-/// Sense of travel around a [`Circle`], seen from above (Z up).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TurnDirection {
-    /// Clockwise from above: right turns, centre on the vehicle's right. A circle centred at
-    /// `(R, 0)` entered at the origin flying `+Y` is clockwise (fcs-common conventions).
-    Clockwise,
-    /// Counter-clockwise from above: left turns, centre on the vehicle's left.
-    CounterClockwise,
-}
+/// Sense of travel around a [`Circle`], seen from above (Z up): the message contract's type
+/// (`hal::TurnDirection`), re-exported. `Clockwise` = right turns, centre on the vehicle's right
+/// (a circle centred at `(R, 0)` entered at the origin flying `+Y`); `CounterClockwise` = left.
+pub use hal::TurnDirection;
 
 /// An infinite straight ground path through a point with a unit direction (X-Y plane).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -392,6 +388,44 @@ pub enum Path<T: Real, const N: usize> {
     Polyline(Polyline<T, N>),
 }
 
+impl<T: Real, const N: usize> Path<T, N> {
+    /// Build a path from the message contract's [`PathSpec`] (`hal::messages`): `Line` through
+    /// `points_i_m[0]` toward `points_i_m[1]`; `Circle` centred at `points_i_m[0]` with
+    /// `radius_m` and `turn`; `Waypoints` as an open [`Polyline`] of `point_count` points
+    /// (active leg 0). Errors as the constructors, plus [`PathError::BadPointCount`] if
+    /// `point_count` is too small, larger than the message array or than `N`.
+    pub fn from_spec(spec: &PathSpec) -> Result<Self, PathError> {
+        let pt = |k: usize| -> Result<Vector2<T>, PathError> {
+            let [x, y] = spec
+                .points_i_m
+                .get(k)
+                .copied()
+                .ok_or(PathError::BadPointCount)?;
+            Ok(Vector2::new(T::cast_f64(x), T::cast_f64(y)))
+        };
+        let count = usize::try_from(spec.point_count).map_err(|_| PathError::BadPointCount)?;
+        match spec.kind {
+            PathKind::Line => Ok(Self::Line(Line::through_points(pt(0)?, pt(1)?)?)),
+            PathKind::Circle => Ok(Self::Circle(Circle::new(
+                pt(0)?,
+                T::cast_f64(spec.radius_m),
+                spec.turn,
+            )?)),
+            PathKind::Waypoints => {
+                if count < 2 || count > N || count > spec.points_i_m.len() {
+                    return Err(PathError::BadPointCount);
+                }
+                let mut pts = [Vector2::zeros(); N];
+                for (k, dst) in pts.iter_mut().enumerate().take(count) {
+                    *dst = pt(k)?;
+                }
+                let used = pts.get(..count).ok_or(PathError::BadPointCount)?;
+                Ok(Self::Polyline(Polyline::new(used, false)?))
+            }
+        }
+    }
+}
+
 /// Outcome of one guidance evaluation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum GuidanceStatus {
@@ -460,9 +494,10 @@ pub struct GuidanceOutput<T: Real> {
     pub gamma_saturated: bool,
     /// Aim point (X, Y) in m: the reference point, or the fallback point (see `status`).
     pub reference_point_i_m: Vector2<T>,
-    /// Signed distance from the path (m), positive when the vehicle is to the RIGHT of the path
-    /// direction (so a positive value calls for a left turn). Circles: `-ΔR` clockwise, `+ΔR`
-    /// counter-clockwise.
+    /// Signed distance from the path (m), positive when the PATH is to the right (the vehicle is
+    /// left of the path, looking along the path direction), so that, flying along the path, a
+    /// positive value calls for a right turn (positive `a_l^d`), as in `hal::Telemetry`.
+    /// Circles: `+ΔR` clockwise, `-ΔR` counter-clockwise.
     pub cross_track_m: T,
     /// Circles: `ΔR = R(t) - R_c` (m), distance from the centre minus the radius; 0 otherwise.
     pub delta_r_m: T,
@@ -564,7 +599,8 @@ pub fn altitude_inputs_valid<T: Real>(h_c_m: T, h_m: T) -> bool {
 
 /// L1 guidance along an infinite directed line (stateless), plus the altitude law.
 ///
-/// With `d` the signed cross-track distance (positive right of the path) and `s` the vehicle's
+/// With `d` the vehicle's signed offset (positive right of the path; `cross_track_m = -d`) and
+/// `s` the vehicle's
 /// along-track coordinate, the reference point is at along-track `s + sqrt(L1^2 - d^2)` when
 /// `|d| <= L1`; otherwise the fallback aims at the foot of the perpendicular (`s`), which is the
 /// limit of the reference point at `|d| = L1`.
@@ -598,7 +634,7 @@ pub fn guide_line<T: Real>(
     let geom = Geometry {
         los,
         found,
-        cross_track_m: d,
+        cross_track_m: -d,
         delta_r_m: T::zero(),
         l1_m: l1,
     };
@@ -684,7 +720,7 @@ pub fn guide_circle<T: Real>(
     let geom = Geometry {
         los,
         found,
-        cross_track_m: delta_r * sense,
+        cross_track_m: -delta_r * sense,
         delta_r_m: delta_r,
         l1_m: l1,
     };

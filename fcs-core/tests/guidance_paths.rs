@@ -198,8 +198,8 @@ fn line_capture<T: Real>(y0: f64) -> (f64, f64, f64) {
     let sigma = V / L1;
     let mut max_dev: f64 = 0.0;
     simulate(&mut g, s0, dt, 2400, |t, s, out| {
-        // Cross-track is +X here (right of a +Y line).
-        assert!((out.cross_track_m.as_f64() - s.x).abs() < 1e-3 * y0.abs() + 1e-9);
+        // Vehicle at +X is right of a +Y line: the path is on its left, cross-track = -X.
+        assert!((out.cross_track_m.as_f64() + s.x).abs() < 1e-3 * y0.abs() + 1e-9);
         assert_eq!(out.status, GuidanceStatus::Tracking);
         ys.push(s.x);
         let lin = y0 * (-sigma * t).exp() * ((sigma * t).cos() + (sigma * t).sin());
@@ -451,7 +451,7 @@ fn beyond_l1_from_line_reports_and_turns_toward_path() {
         };
         let out = eval(&mut g, &s0);
         assert_eq!(out.status, GuidanceStatus::NoReferencePointBeyondL1);
-        assert!((out.cross_track_m - side * 3.0 * L1).abs() < 1e-9);
+        assert!((out.cross_track_m + side * 3.0 * L1).abs() < 1e-9);
         // Aim point: foot of the perpendicular; eta = -90 deg on the right side.
         assert!((out.reference_point_i_m.x).abs() < 1e-9 && out.reference_point_i_m.y.abs() < 1e-9);
         assert!((out.eta_rad + side * std::f64::consts::FRAC_PI_2).abs() < 1e-12);
@@ -579,8 +579,9 @@ fn bisector_plane_switching() {
     let out = p.guide(&cfg, &Vector3::new(-3000.0, 13_100.0, 0.0), &v, 0.0);
     assert_eq!(out.leg_index, 1);
     assert_eq!(out.status, GuidanceStatus::NoReferencePointBeyondL1);
-    // Cross-track relative to leg 1 (+X direction; right normal is -Y): 3100 m left => -3100.
-    assert!((out.cross_track_m + 3100.0).abs() < 1e-9);
+    // Leg 1 runs toward +X; the vehicle is 3100 m on its left, so the path is on the vehicle's
+    // right: cross-track +3100.
+    assert!((out.cross_track_m - 3100.0).abs() < 1e-9);
     // Within L1 of waypoint 1 switches too.
     let mut p = Polyline::<f64, 8>::new(&pts, false).expect("valid");
     let out = p.guide(&cfg, &Vector3::new(0.0, 10_000.0 - 0.99 * L1, 0.0), &v, 0.0);
@@ -620,11 +621,47 @@ fn chi_and_v_frame_conventions() {
     assert!(a_i.y < 0.0 && a_i.x.abs() < 1e-15);
     // Centripetal: points at the centre (6096, 0).
     assert!((a_i.y + V * V / 6096.0).abs() < 1e-9 * V * V / 6096.0);
-    // Outside a clockwise circle the vehicle is left of the path: cross-track negative.
+    // Outside a clockwise circle the vehicle is left of the path (path on its right):
+    // cross-track positive, and the demand is a right turn.
     let out = g.update(
         &Vector3::new(-100.0, 0.0, 0.0),
         &Vector3::new(0.0, V, 0.0),
         0.0,
     );
-    assert!((out.delta_r_m - 100.0).abs() < 1e-9 && (out.cross_track_m + 100.0).abs() < 1e-9);
+    assert!((out.delta_r_m - 100.0).abs() < 1e-9 && (out.cross_track_m - 100.0).abs() < 1e-9);
+    assert!(out.accel_lateral_m_s2 > V * V / 6096.0);
+}
+
+/// Paths built from the message contract (`hal::PathSpec`) behave like the directly built ones.
+#[test]
+fn paths_from_hal_path_spec() {
+    use hal::{MAX_WAYPOINTS, PathSpec};
+    let p = Vector3::new(40.0, -30.0, 0.0);
+    let v = Vector3::new(1.0, V, 0.0);
+    let direct = line_guidance::<f64>().update(&p, &v, 0.0);
+    let spec = PathSpec::line([0.0, 0.0], [0.0, 1000.0]);
+    let path = Path::<f64, MAX_WAYPOINTS>::from_spec(&spec).expect("line spec");
+    let out = L1Guidance::new(config(), path).update(&p, &v, 0.0);
+    assert_eq!(out, direct);
+
+    let spec = PathSpec::circle([6096.0, 0.0], 6096.0, TurnDirection::Clockwise);
+    let path = Path::<f32, MAX_WAYPOINTS>::from_spec(&spec).expect("circle spec");
+    let out = L1Guidance::new(config(), path).update(
+        &Vector3::zeros(),
+        &Vector3::new(0.0, V as f32, 0.0),
+        0.0,
+    );
+    assert!((f64::from(out.accel_lateral_m_s2) - V * V / 6096.0).abs() < 1e-5 * V * V / 6096.0);
+
+    let spec = PathSpec::waypoints(&[[0.0, 0.0], [0.0, 5000.0], [5000.0, 5000.0]]);
+    match Path::<f64, 4>::from_spec(&spec).expect("waypoint spec") {
+        Path::Polyline(pl) => assert_eq!((pl.len(), pl.leg_count()), (3, 2)),
+        other => panic!("expected a polyline, got {other:?}"),
+    }
+    // Too many points for the capacity, bad radius, degenerate line.
+    assert!(Path::<f64, 2>::from_spec(&spec).is_err());
+    let spec = PathSpec::circle([0.0, 0.0], -1.0, TurnDirection::Clockwise);
+    assert!(Path::<f64, 4>::from_spec(&spec).is_err());
+    let spec = PathSpec::line([5.0, 5.0], [5.0, 5.0]);
+    assert!(Path::<f64, 4>::from_spec(&spec).is_err());
 }

@@ -163,7 +163,7 @@ proptest! {
         prop_assert!(all_finite(&out));
         let d = ((x - r).powi(2) + y * y).sqrt();
         prop_assert!((out.delta_r_m - (d - r)).abs() < 1e-9 * r);
-        prop_assert!((out.cross_track_m + out.delta_r_m).abs() < 1e-12 * r);
+        prop_assert!((out.cross_track_m - out.delta_r_m).abs() < 1e-12 * r);
         if out.status == GuidanceStatus::Tracking {
             let q = out.reference_point_i_m;
             prop_assert!((((q.x - r).powi(2) + q.y * q.y).sqrt() - r).abs() < 1e-6);
