@@ -1,1 +1,795 @@
-//! Mean-axis quantities from the reconstructed shape and the onboard mass model (paper Eqs. 6, 9, 12, 13).
+//! Mean-axis quantities from the reconstructed shape and the onboard mass model (paper Eqs. 1–13).
+//!
+//! The aircraft is a set of rigid bodies (paper §III.B.1): point masses with their own rotary
+//! inertia, each attached to a node of the reconstructed reference line ([`crate::shape`]) with a
+//! fixed offset in that node's beam frame. From the shape (positions, orientations, velocities
+//! relative to the root frame R), the root's inertial velocity and angular velocity, every body's
+//! inertial velocity follows: `V^n = V_root + Ω_R × r^n + v_rel^n` (R components). Then
+//! (R components, ρ^n = r^n − r_cg):
+//! - M = Σ μ^n; r_cg = Σ μ^n r^n / M; P = Σ μ^n V^n (Eq. 1); V_cg = P / M (Eq. 12).
+//! - I_cg = Σ μ^n ((ρ·ρ) 𝕀 − ρ ρ^T) (Eq. 6) + Σ 𝓘^n (bodies' own inertias).
+//! - H_cg = Σ ρ^n × μ^n V^n + Σ 𝓘^n Ω^n (Eq. 4).
+//! - Ω_M = I_cg^{-1} H_cg (Eq. 13, generalised): with the bodies' own inertias included in both
+//!   I_cg and H_cg, the deformation then carries zero angular momentum about the cg relative to
+//!   the mean axes INCLUDING the bodies' spin relative to M. [`RotaryInertia::PaperEq13`] uses
+//!   the paper's literal form instead (point-mass parts only, Eq. 6 and Σ ρ × μV); both give
+//!   Ω_M = Ω_R for rigid motion. Solved by a 3×3 Cholesky factorisation that reports a singular
+//!   (non positive definite) matrix instead of failing.
+//! - İ_cg (Eq. 9) with ρ̇ the derivative relative to the mean axes, ρ̇|_M = V^n − V_cg − Ω_M × ρ,
+//!   plus (in `Include` mode) the rate of the bodies' own inertias in M: ω̃𝓘 − 𝓘ω̃,
+//!   ω = Ω^n − Ω_M.
+//!
+//! Mean-axis ORIENTATION. The paper defines only the angular velocity of M; integrating it
+//! drifts. This module defines the orientation algebraically, as Buckens' mean axes: the rotation
+//! Q = C^{RM} minimising the mass-weighted squared distance between the current mass
+//! distribution and the undeformed reference distribution, both about their own cgs:
+//! `min_Q Σ μ^n |ρ^n − Q ρ0^n|²` over all mass, where each body's own distribution enters
+//! through its second-moment tensor S = ½ tr(𝓘) 𝕀 − 𝓘 (so a wing whose masses lie on one line
+//! still has a defined pitch). The maximiser of tr(Q^T B), B = Σ μ ρ ρ0^T + Σ C^T S C0, is found by
+//! Horn's quaternion method (largest eigenvector of a symmetric 4×4 matrix), which always returns
+//! a proper rotation. Buckens' condition linearised is Σ μ ρ0 × u = 0, whose time derivative is
+//! the linearised Tisserand condition (zero relative angular momentum) that Eq. 13 enforces: the
+//! two definitions agree to first order in the deformation. Then C^{MI} = Q^T C^{RI}, the mean-axis
+//! 3-1-2 Euler angles follow from it, and the inertial cg position and velocity from the root
+//! GNSS position/velocity and the root attitude.
+//!
+//! All quantities are also provided in mean-axis components (`_ma`), as used by the force and
+//! moment equations (paper Eqs. 14, 15, 19).
+
+use crate::Real;
+use crate::kinematics::{Euler312, EulerStatus, euler_312_from_dcm_with_psi, skew};
+use crate::shape::{NodeShape, ShapeEstimator, ShapeStatus};
+use nalgebra::{Matrix3, Matrix4, SymmetricEigen, Vector3};
+
+/// One rigid body of the mass model: a point mass with rotary inertia, attached to a node.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointMass<T> {
+    /// Index of the node (in the shape's node list) that carries the body.
+    pub node: usize,
+    /// Offset of the body's cg from the node's reference-line point, node-frame B components (m)
+    /// (e.g. a pod hanging below the wing: (0, 0, −0.9144)).
+    pub offset_b_m: Vector3<T>,
+    /// Mass (kg), >= 0.
+    pub mass_kg: T,
+    /// Inertia about the body's own cg, node-frame B components (kg m²), symmetric.
+    pub inertia_b_kg_m2: Matrix3<T>,
+}
+
+impl<T: Real> Default for PointMass<T> {
+    fn default() -> Self {
+        Self {
+            node: 0,
+            offset_b_m: Vector3::zeros(),
+            mass_kg: T::zero(),
+            inertia_b_kg_m2: Matrix3::zeros(),
+        }
+    }
+}
+
+/// Why a mass model was rejected.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MassModelError {
+    /// No room left (capacity `NM`).
+    Full,
+    /// A node index is not below `NN`.
+    BadNode,
+    /// Negative or non-finite mass, non-finite offset or inertia, or a non-symmetric inertia.
+    BadValue,
+    /// Fewer than two nodes for a beam, or node arc lengths not increasing.
+    BadBeam,
+}
+
+/// Onboard mass model: a fixed-capacity array of point masses (built by host code from the
+/// vehicle file; the payload entry can be changed in flight with
+/// [`MeanAxisEstimator::set_point_mass`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MassModel<T, const NM: usize> {
+    /// Entries in use.
+    pub count: usize,
+    /// The bodies; entries past `count` are ignored.
+    pub points: [PointMass<T>; NM],
+}
+
+impl<T: Real, const NM: usize> Default for MassModel<T, NM> {
+    fn default() -> Self {
+        Self {
+            count: 0,
+            points: [PointMass::default(); NM],
+        }
+    }
+}
+
+impl<T: Real, const NM: usize> MassModel<T, NM> {
+    /// The bodies in use.
+    pub fn active(&self) -> &[PointMass<T>] {
+        self.points.get(..self.count).unwrap_or(&[])
+    }
+
+    /// Total mass (kg).
+    pub fn total_mass_kg(&self) -> T {
+        self.active()
+            .iter()
+            .fold(T::zero(), |acc, p| acc + p.mass_kg)
+    }
+
+    /// Append a body; returns its index.
+    pub fn push(&mut self, p: PointMass<T>) -> Result<usize, MassModelError> {
+        check_point(&p)?;
+        let i = self.count;
+        let slot = self.points.get_mut(i).ok_or(MassModelError::Full)?;
+        *slot = p;
+        self.count += 1;
+        Ok(i)
+    }
+
+    /// Lump a uniform beam onto its nodes: node n gets the mass μ L_n and the rotary inertia
+    /// diag(i11, i22, i33) L_n (B components, per-length section inertias of reference §1.2),
+    /// where L_n is the tributary length (half the distance to each neighbour; the end nodes are
+    /// taken as the beam ends). This is the trapezoidal rule for the mass integrals: the
+    /// translational inertia of a uniform straight wing is over-estimated by h²/(2a²) relative
+    /// (h node spacing, a half span; 0.35 % for 24 elements on the 73-m wing).
+    pub fn add_beam<const NN: usize>(
+        &mut self,
+        node_arc_length_m: &[T; NN],
+        mass_per_length_kg_m: T,
+        section_inertia_per_length_kg_m: [T; 3],
+    ) -> Result<(), MassModelError> {
+        if NN < 2
+            || node_arc_length_m.windows(2).any(|w| match w {
+                [a, b] => b <= a,
+                _ => false,
+            })
+        {
+            return Err(MassModelError::BadBeam);
+        }
+        let [i11, i22, i33] = section_inertia_per_length_kg_m;
+        let half = T::cast_f64(0.5);
+        for n in 0..NN {
+            let s = node_arc_length_m.get(n).copied().unwrap_or_else(T::zero);
+            let prev = n
+                .checked_sub(1)
+                .and_then(|k| node_arc_length_m.get(k))
+                .copied()
+                .unwrap_or(s);
+            let next = node_arc_length_m.get(n + 1).copied().unwrap_or(s);
+            let l = (next - prev) * half;
+            self.push(PointMass {
+                node: n,
+                offset_b_m: Vector3::zeros(),
+                mass_kg: mass_per_length_kg_m * l,
+                inertia_b_kg_m2: Matrix3::from_diagonal(&Vector3::new(i11 * l, i22 * l, i33 * l)),
+            })?;
+        }
+        Ok(())
+    }
+}
+
+fn check_point<T: Real>(p: &PointMass<T>) -> Result<(), MassModelError> {
+    let finite = p.mass_kg.is_finite_real()
+        && p.offset_b_m.iter().all(|x| x.is_finite_real())
+        && p.inertia_b_kg_m2.iter().all(|x| x.is_finite_real());
+    let asym = (p.inertia_b_kg_m2 - p.inertia_b_kg_m2.transpose()).norm();
+    let scale = p.inertia_b_kg_m2.norm() + T::one();
+    if !finite || p.mass_kg < T::zero() || asym > scale * T::cast_f64(1e-6) {
+        return Err(MassModelError::BadValue);
+    }
+    Ok(())
+}
+
+/// Which rigid-body inertias enter the mean-axis angular velocity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum RotaryInertia {
+    /// I_cg and H_cg include the bodies' own inertias (default; zero total relative angular
+    /// momentum).
+    #[default]
+    Include,
+    /// The paper's Eq. 13 literally: Ω_M = (Eq. 6 inertia)^{-1} Σ ρ × μ V.
+    PaperEq13,
+}
+
+/// Root-frame motion measured at the root reference point (IMU + GNSS at the wing centre).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RootMotion<T> {
+    /// Root position in I (m) (a local origin keeps this small enough for f32).
+    pub position_i_m: Vector3<T>,
+    /// Root velocity relative to I, I components (m/s).
+    pub velocity_i_m_s: Vector3<T>,
+    /// C^{RI}: maps inertial components to root components.
+    pub c_ri: Matrix3<T>,
+    /// Angular velocity of R relative to I, R components (rad/s).
+    pub omega_r_rad_s: Vector3<T>,
+}
+
+impl<T: Real> Default for RootMotion<T> {
+    fn default() -> Self {
+        Self {
+            position_i_m: Vector3::zeros(),
+            velocity_i_m_s: Vector3::zeros(),
+            c_ri: Matrix3::identity(),
+            omega_r_rad_s: Vector3::zeros(),
+        }
+    }
+}
+
+/// Outcome of one mean-axis update.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MeanAxisStatus {
+    /// Total mass not positive: nothing was updated.
+    pub no_mass: bool,
+    /// A non-finite input (shape, rates or root motion): nothing was updated.
+    pub non_finite_input: bool,
+    /// I_cg not positive definite (e.g. all mass on one line): Ω_M was set to the root rate.
+    pub inertia_singular: bool,
+    /// The best-fit rotation is not unique (eigenvalue gap too small) or the eigen-solver did
+    /// not converge: the previous mean-axis orientation relative to R was held.
+    pub attitude_ill_conditioned: bool,
+    /// Status of the mean-axis Euler-angle extraction.
+    pub euler: EulerStatus,
+}
+
+impl Default for MeanAxisStatus {
+    fn default() -> Self {
+        Self {
+            no_mass: false,
+            non_finite_input: false,
+            inertia_singular: false,
+            attitude_ill_conditioned: false,
+            euler: EulerStatus::Regular,
+        }
+    }
+}
+
+impl MeanAxisStatus {
+    /// True when every output was computed normally.
+    pub fn is_ok(&self) -> bool {
+        !self.no_mass
+            && !self.non_finite_input
+            && !self.inertia_singular
+            && !self.attitude_ill_conditioned
+            && self.euler == EulerStatus::Regular
+    }
+}
+
+/// Mean-axis outputs of one update. `_r` = root-frame components, `_ma` = mean-axis components.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MeanAxisOutputs<T> {
+    /// Total mass M (kg).
+    pub mass_kg: T,
+    /// Position of the cg relative to the root point, R components (m).
+    pub cg_r_m: Vector3<T>,
+    /// I_cg about the cg: Eq. 6 plus the bodies' own inertias, R components (kg m²).
+    pub inertia_cg_r_kg_m2: Matrix3<T>,
+    /// Point-mass part only (Eq. 6), R components (kg m²).
+    pub inertia_points_cg_r_kg_m2: Matrix3<T>,
+    /// İ_cg relative to the mean axes (Eq. 9, plus own-inertia rates in `Include` mode),
+    /// R components (kg m²/s).
+    pub inertia_cg_dot_r_kg_m2_s: Matrix3<T>,
+    /// Linear momentum P (Eq. 1), R components (kg m/s).
+    pub momentum_r_kg_m_s: Vector3<T>,
+    /// Angular momentum about the cg H_cg (Eq. 4), R components (kg m²/s).
+    pub angular_momentum_cg_r_kg_m2_s: Vector3<T>,
+    /// V_cg (Eq. 12), R components (m/s).
+    pub velocity_cg_r_m_s: Vector3<T>,
+    /// Ω_M (Eq. 13), R components (rad/s).
+    pub omega_ma_r_rad_s: Vector3<T>,
+    /// Relative linear momentum of the deformation Σ μ ρ̇|_M, R components (diagnostic, ~0).
+    pub relative_momentum_r_kg_m_s: Vector3<T>,
+    /// Relative angular momentum of the deformation about the cg (incl. bodies' spin relative to
+    /// M in `Include` mode), R components (diagnostic, ~0).
+    pub relative_angular_momentum_r_kg_m2_s: Vector3<T>,
+    /// C^{RM} = Q (best-fit rotation): maps mean-axis components to root components.
+    pub c_rm: Matrix3<T>,
+    /// C^{MI}: maps inertial components to mean-axis components.
+    pub c_mi: Matrix3<T>,
+    /// Mean-axis 3-1-2 Euler angles (psi_mi, theta_mi, phi_mi).
+    pub euler_ma: Euler312<T>,
+    /// Inertial position of the cg (m).
+    pub position_cg_i_m: Vector3<T>,
+    /// Inertial velocity of the cg, I components (m/s).
+    pub velocity_cg_i_m_s: Vector3<T>,
+    /// V_cg in mean-axis components (m/s).
+    pub velocity_cg_ma_m_s: Vector3<T>,
+    /// Ω_M in mean-axis components (rad/s).
+    pub omega_ma_ma_rad_s: Vector3<T>,
+    /// I_cg in mean-axis components (kg m²).
+    pub inertia_cg_ma_kg_m2: Matrix3<T>,
+    /// İ_cg in mean-axis components (kg m²/s).
+    pub inertia_cg_dot_ma_kg_m2_s: Matrix3<T>,
+    /// H_cg in mean-axis components (kg m²/s).
+    pub angular_momentum_cg_ma_kg_m2_s: Vector3<T>,
+}
+
+impl<T: Real> Default for MeanAxisOutputs<T> {
+    fn default() -> Self {
+        let z = Vector3::zeros();
+        let zm = Matrix3::zeros();
+        Self {
+            mass_kg: T::zero(),
+            cg_r_m: z,
+            inertia_cg_r_kg_m2: zm,
+            inertia_points_cg_r_kg_m2: zm,
+            inertia_cg_dot_r_kg_m2_s: zm,
+            momentum_r_kg_m_s: z,
+            angular_momentum_cg_r_kg_m2_s: z,
+            velocity_cg_r_m_s: z,
+            omega_ma_r_rad_s: z,
+            relative_momentum_r_kg_m_s: z,
+            relative_angular_momentum_r_kg_m2_s: z,
+            c_rm: Matrix3::identity(),
+            c_mi: Matrix3::identity(),
+            euler_ma: Euler312::default(),
+            position_cg_i_m: z,
+            velocity_cg_i_m_s: z,
+            velocity_cg_ma_m_s: z,
+            omega_ma_ma_rad_s: z,
+            inertia_cg_ma_kg_m2: zm,
+            inertia_cg_dot_ma_kg_m2_s: zm,
+            angular_momentum_cg_ma_kg_m2_s: z,
+        }
+    }
+}
+
+/// Outcome of a 3×3 symmetric positive-definite solve.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SolveStatus {
+    /// Solved.
+    Ok,
+    /// A pivot was not positive relative to the trace (matrix singular or indefinite).
+    Singular,
+}
+
+/// Solve `a x = b` for symmetric positive-definite `a` by Cholesky (a = L L^T, written out for
+/// 3×3; only the lower triangle is read). A pivot below `1e-12 · trace(a)` (or non-finite) gives
+/// `(0, Singular)`; never panics.
+pub fn solve_spd3<T: Real>(a: &Matrix3<T>, b: &Vector3<T>) -> (Vector3<T>, SolveStatus) {
+    let tol = a.trace().abs() * T::cast_f64(1e-12);
+    let fail = (Vector3::zeros(), SolveStatus::Singular);
+    let ok = |p: T| p.is_finite_real() && p > tol && p > T::zero();
+    let d1 = a.m11;
+    if !ok(d1) {
+        return fail;
+    }
+    let l11 = d1.sqrt();
+    let l21 = a.m21 / l11;
+    let l31 = a.m31 / l11;
+    let d2 = a.m22 - l21 * l21;
+    if !ok(d2) {
+        return fail;
+    }
+    let l22 = d2.sqrt();
+    let l32 = (a.m32 - l31 * l21) / l22;
+    let d3 = a.m33 - l31 * l31 - l32 * l32;
+    if !ok(d3) {
+        return fail;
+    }
+    let l33 = d3.sqrt();
+    // Forward then back substitution.
+    let y1 = b.x / l11;
+    let y2 = (b.y - l21 * y1) / l22;
+    let y3 = (b.z - l31 * y1 - l32 * y2) / l33;
+    let x3 = y3 / l33;
+    let x2 = (y2 - l32 * x3) / l22;
+    let x1 = (y1 - l21 * x2 - l31 * x3) / l11;
+    (Vector3::new(x1, x2, x3), SolveStatus::Ok)
+}
+
+/// Rotation maximising tr(Q^T B) over SO(3) (Horn's quaternion method). With
+/// B = Σ w b a^T for current points b and reference points a, Q minimises Σ w |b − Q a|².
+/// Returns `None` if the maximiser is not unique (relative eigenvalue gap below `1e3 ε`) or the
+/// eigen-solver did not converge within its iteration cap.
+pub fn best_fit_rotation<T: Real>(b: &Matrix3<T>) -> Option<Matrix3<T>> {
+    // Horn's S_xy = Σ a_x b_y = B^T.
+    let s = b.transpose();
+    let (sxx, sxy, sxz) = (s.m11, s.m12, s.m13);
+    let (syx, syy, syz) = (s.m21, s.m22, s.m23);
+    let (szx, szy, szz) = (s.m31, s.m32, s.m33);
+    let n = Matrix4::new(
+        sxx + syy + szz,
+        syz - szy,
+        szx - sxz,
+        sxy - syx,
+        syz - szy,
+        sxx - syy - szz,
+        sxy + syx,
+        szx + sxz,
+        szx - sxz,
+        sxy + syx,
+        -sxx + syy - szz,
+        syz + szy,
+        sxy - syx,
+        szx + sxz,
+        syz + szy,
+        -sxx - syy + szz,
+    );
+    if n.iter().any(|x| !x.is_finite_real()) {
+        return None;
+    }
+    let eps = T::cast_f64(f64::EPSILON).max(T::default_epsilon());
+    let eig = SymmetricEigen::try_new(n, eps, 1000)?;
+    // Largest and second-largest eigenvalues.
+    let mut best = 0usize;
+    let mut best_val = T::min_value()?;
+    for (i, v) in eig.eigenvalues.iter().enumerate() {
+        if *v > best_val {
+            best_val = *v;
+            best = i;
+        }
+    }
+    let mut second = T::min_value()?;
+    for (i, v) in eig.eigenvalues.iter().enumerate() {
+        if i != best && *v > second {
+            second = *v;
+        }
+    }
+    let scale = eig
+        .eigenvalues
+        .iter()
+        .fold(T::zero(), |m, v| m.max(v.abs()));
+    if scale <= T::zero() || best_val - second <= scale * eps * T::cast_f64(1e3) {
+        return None;
+    }
+    let q = eig
+        .eigenvectors
+        .fixed_view::<4, 1>(0, best.min(3))
+        .into_owned();
+    let (w, x, y, z) = (q.x, q.y, q.z, q.w);
+    let nq = (w * w + x * x + y * y + z * z).sqrt();
+    if !nq.is_finite_real() || nq <= T::zero() {
+        return None;
+    }
+    let (w, x, y, z) = (w / nq, x / nq, y / nq, z / nq);
+    let (one, two) = (T::one(), T::cast_f64(2.0));
+    Some(Matrix3::new(
+        one - two * (y * y + z * z),
+        two * (x * y - w * z),
+        two * (x * z + w * y),
+        two * (x * y + w * z),
+        one - two * (x * x + z * z),
+        two * (y * z - w * x),
+        two * (x * z - w * y),
+        two * (y * z + w * x),
+        one - two * (x * x + y * y),
+    ))
+}
+
+/// Second-moment tensor of a body's mass distribution from its inertia: S = ½ tr(𝓘) 𝕀 − 𝓘
+/// (Σ m d d^T for a distribution with inertia 𝓘 about its cg).
+fn second_moment<T: Real>(inertia: &Matrix3<T>) -> Matrix3<T> {
+    Matrix3::identity() * (inertia.trace() * T::cast_f64(0.5)) - inertia
+}
+
+/// Preallocated mean-axis estimator: mass model, undeformed reference distribution, per-body
+/// workspace and outputs. Call [`MeanAxisEstimator::update`] once per control step after the
+/// shape update.
+#[derive(Clone, Copy, Debug)]
+pub struct MeanAxisEstimator<T, const NN: usize, const NM: usize> {
+    mass: MassModel<T, NM>,
+    /// Which inertias enter Ω_M.
+    pub rotary_inertia: RotaryInertia,
+    undeformed: NodeShape<T, NN>,
+    /// Reference positions about the reference cg (undeformed shape, R0 components).
+    ref_rho: [Vector3<T>; NM],
+    /// Node frames of the bodies in the undeformed shape, C0^{BR}.
+    ref_c: [Matrix3<T>; NM],
+    // Workspace, per body, R components.
+    ws_r: [Vector3<T>; NM],
+    ws_v: [Vector3<T>; NM],
+    ws_w: [Vector3<T>; NM],
+    ws_j: [Matrix3<T>; NM],
+    ws_c: [Matrix3<T>; NM],
+    /// Outputs of the last successful update.
+    pub out: MeanAxisOutputs<T>,
+    /// Status of the last update.
+    pub status: MeanAxisStatus,
+}
+
+impl<T: Real, const NN: usize, const NM: usize> MeanAxisEstimator<T, NN, NM> {
+    /// Build from a mass model and the undeformed shape (the Buckens reference). Every body must
+    /// reference a node below `NN`.
+    pub fn new(
+        mass: MassModel<T, NM>,
+        undeformed: &NodeShape<T, NN>,
+        rotary_inertia: RotaryInertia,
+    ) -> Result<Self, MassModelError> {
+        for p in mass.active() {
+            if p.node >= NN {
+                return Err(MassModelError::BadNode);
+            }
+            check_point(p)?;
+        }
+        let mut s = Self {
+            mass,
+            rotary_inertia,
+            undeformed: *undeformed,
+            ref_rho: [Vector3::zeros(); NM],
+            ref_c: [Matrix3::identity(); NM],
+            ws_r: [Vector3::zeros(); NM],
+            ws_v: [Vector3::zeros(); NM],
+            ws_w: [Vector3::zeros(); NM],
+            ws_j: [Matrix3::zeros(); NM],
+            ws_c: [Matrix3::identity(); NM],
+            out: MeanAxisOutputs::default(),
+            status: MeanAxisStatus::default(),
+        };
+        s.rebuild_reference();
+        Ok(s)
+    }
+
+    /// The mass model in use.
+    pub fn mass_model(&self) -> &MassModel<T, NM> {
+        &self.mass
+    }
+
+    /// Change the mass of body `index` (e.g. the payload estimate after a drop); the reference
+    /// distribution is recomputed. Errors leave the model unchanged.
+    pub fn set_point_mass(&mut self, index: usize, mass_kg: T) -> Result<(), MassModelError> {
+        if index >= self.mass.count {
+            return Err(MassModelError::BadNode);
+        }
+        if !mass_kg.is_finite_real() || mass_kg < T::zero() {
+            return Err(MassModelError::BadValue);
+        }
+        if let Some(p) = self.mass.points.get_mut(index) {
+            p.mass_kg = mass_kg;
+        }
+        self.rebuild_reference();
+        Ok(())
+    }
+
+    fn rebuild_reference(&mut self) {
+        let mut m = T::zero();
+        let mut mr = Vector3::zeros();
+        let count = self.mass.count;
+        for ((p, rho), c) in self
+            .mass
+            .points
+            .iter()
+            .take(count)
+            .zip(self.ref_rho.iter_mut())
+            .zip(self.ref_c.iter_mut())
+        {
+            let (r_node, c_node) = match (
+                self.undeformed.position_r_m.get(p.node),
+                self.undeformed.c_br.get(p.node),
+            ) {
+                (Some(r), Some(c)) => (*r, *c),
+                _ => (Vector3::zeros(), Matrix3::identity()),
+            };
+            *rho = r_node + c_node.transpose() * p.offset_b_m;
+            *c = c_node;
+            m += p.mass_kg;
+            mr += *rho * p.mass_kg;
+        }
+        let cg = if m > T::zero() {
+            mr / m
+        } else {
+            Vector3::zeros()
+        };
+        for rho in self.ref_rho.iter_mut().take(count) {
+            *rho -= cg;
+        }
+    }
+
+    /// Update from the current shape (positions and frames relative to R), the node velocities
+    /// and angular velocities relative to R (R components) and the root motion.
+    pub fn update(
+        &mut self,
+        shape: &NodeShape<T, NN>,
+        velocity_rel_r_m_s: &[Vector3<T>; NN],
+        omega_rel_r_rad_s: &[Vector3<T>; NN],
+        root: &RootMotion<T>,
+    ) -> MeanAxisStatus {
+        let mut status = MeanAxisStatus::default();
+        let finite_v = |v: &Vector3<T>| v.iter().all(|x| x.is_finite_real());
+        let finite_m = |m: &Matrix3<T>| m.iter().all(|x| x.is_finite_real());
+        if !(shape.position_r_m.iter().all(finite_v)
+            && shape.c_br.iter().all(finite_m)
+            && velocity_rel_r_m_s.iter().all(finite_v)
+            && omega_rel_r_rad_s.iter().all(finite_v)
+            && finite_v(&root.position_i_m)
+            && finite_v(&root.velocity_i_m_s)
+            && finite_v(&root.omega_r_rad_s)
+            && finite_m(&root.c_ri))
+        {
+            status.non_finite_input = true;
+            self.status = status;
+            return status;
+        }
+        let count = self.mass.count;
+        let v_root_r = root.c_ri * root.velocity_i_m_s;
+        let om = root.omega_r_rad_s;
+        // Pass 1: per-body kinematics, mass, first moments, momentum.
+        let mut m_tot = T::zero();
+        let mut mr = Vector3::zeros();
+        let mut p_lin = Vector3::zeros();
+        for (((((p, r), v), w), j), c) in self
+            .mass
+            .points
+            .iter()
+            .take(count)
+            .zip(self.ws_r.iter_mut())
+            .zip(self.ws_v.iter_mut())
+            .zip(self.ws_w.iter_mut())
+            .zip(self.ws_j.iter_mut())
+            .zip(self.ws_c.iter_mut())
+        {
+            let (Some(rn), Some(cn), Some(vn), Some(wn)) = (
+                shape.position_r_m.get(p.node),
+                shape.c_br.get(p.node),
+                velocity_rel_r_m_s.get(p.node),
+                omega_rel_r_rad_s.get(p.node),
+            ) else {
+                continue;
+            };
+            let d_r = cn.transpose() * p.offset_b_m;
+            *r = rn + d_r;
+            let v_rel = vn + wn.cross(&d_r);
+            *v = v_root_r + om.cross(r) + v_rel;
+            *w = om + wn;
+            *j = cn.transpose() * p.inertia_b_kg_m2 * cn;
+            *c = *cn;
+            m_tot += p.mass_kg;
+            mr += *r * p.mass_kg;
+            p_lin += *v * p.mass_kg;
+        }
+        if !m_tot.is_finite_real() || m_tot <= T::zero() {
+            status.no_mass = true;
+            self.status = status;
+            return status;
+        }
+        let cg = mr / m_tot;
+        let v_cg = p_lin / m_tot;
+        let include = self.rotary_inertia == RotaryInertia::Include;
+        // Pass 2: inertia about the cg, angular momentum, best-fit cross-covariance.
+        let mut i_pts = Matrix3::zeros();
+        let mut i_own = Matrix3::zeros();
+        let mut h_pts = Vector3::zeros();
+        let mut h_own = Vector3::zeros();
+        let mut bmat = Matrix3::zeros();
+        let eye = Matrix3::<T>::identity();
+        for ((((((p, r), v), w), j), c), (rho0, c0)) in self
+            .mass
+            .points
+            .iter()
+            .take(count)
+            .zip(self.ws_r.iter())
+            .zip(self.ws_v.iter())
+            .zip(self.ws_w.iter())
+            .zip(self.ws_j.iter())
+            .zip(self.ws_c.iter())
+            .zip(self.ref_rho.iter().zip(self.ref_c.iter()))
+        {
+            let rho = r - cg;
+            i_pts += (eye * rho.norm_squared() - rho * rho.transpose()) * p.mass_kg;
+            i_own += j;
+            h_pts += rho.cross(v) * p.mass_kg;
+            h_own += j * w;
+            bmat += rho * rho0.transpose() * p.mass_kg
+                + c.transpose() * second_moment(&p.inertia_b_kg_m2) * c0;
+        }
+        let i_tot = i_pts + i_own;
+        let h_tot = h_pts + h_own;
+        let (omega_m, solve) = if include {
+            solve_spd3(&i_tot, &h_tot)
+        } else {
+            solve_spd3(&i_pts, &h_pts)
+        };
+        let omega_m = if solve == SolveStatus::Ok {
+            omega_m
+        } else {
+            status.inertia_singular = true;
+            om
+        };
+        // Pass 3: Eq. 9 and the relative momenta.
+        let mut i_dot = Matrix3::zeros();
+        let mut p_rel = Vector3::zeros();
+        let mut h_rel = Vector3::zeros();
+        for (((p, r), v), (w, j)) in self
+            .mass
+            .points
+            .iter()
+            .take(count)
+            .zip(self.ws_r.iter())
+            .zip(self.ws_v.iter())
+            .zip(self.ws_w.iter().zip(self.ws_j.iter()))
+        {
+            let rho = r - cg;
+            let rho_dot = v - v_cg - omega_m.cross(&rho);
+            let two = T::cast_f64(2.0);
+            i_dot += (eye * (two * rho.dot(&rho_dot))
+                - rho * rho_dot.transpose()
+                - rho_dot * rho.transpose())
+                * p.mass_kg;
+            p_rel += rho_dot * p.mass_kg;
+            h_rel += rho.cross(&rho_dot) * p.mass_kg;
+            if include {
+                let w_rel = w - omega_m;
+                let wt = skew(&w_rel);
+                i_dot += wt * j - j * wt;
+                h_rel += j * w_rel;
+            }
+        }
+        // Orientation: Buckens best fit, held if ill-conditioned.
+        let c_rm = match best_fit_rotation(&bmat) {
+            Some(q) => q,
+            None => {
+                status.attitude_ill_conditioned = true;
+                self.out.c_rm
+            }
+        };
+        let c_mr = c_rm.transpose();
+        let c_mi = c_mr * root.c_ri;
+        let (euler, est) = euler_312_from_dcm_with_psi(&c_mi, self.out.euler_ma.psi_rad);
+        status.euler = est;
+        let c_ir = root.c_ri.transpose();
+        let i_report = if include { i_tot } else { i_pts };
+        let o = &mut self.out;
+        o.mass_kg = m_tot;
+        o.cg_r_m = cg;
+        o.inertia_cg_r_kg_m2 = i_tot;
+        o.inertia_points_cg_r_kg_m2 = i_pts;
+        o.inertia_cg_dot_r_kg_m2_s = i_dot;
+        o.momentum_r_kg_m_s = p_lin;
+        o.angular_momentum_cg_r_kg_m2_s = h_tot;
+        o.velocity_cg_r_m_s = v_cg;
+        o.omega_ma_r_rad_s = omega_m;
+        o.relative_momentum_r_kg_m_s = p_rel;
+        o.relative_angular_momentum_r_kg_m2_s = h_rel;
+        o.c_rm = c_rm;
+        o.c_mi = c_mi;
+        o.euler_ma = euler;
+        o.position_cg_i_m = root.position_i_m + c_ir * cg;
+        o.velocity_cg_i_m_s = c_ir * v_cg;
+        o.velocity_cg_ma_m_s = c_mr * v_cg;
+        o.omega_ma_ma_rad_s = c_mr * omega_m;
+        o.inertia_cg_ma_kg_m2 = c_mr * i_report * c_rm;
+        o.inertia_cg_dot_ma_kg_m2_s = c_mr * i_dot * c_rm;
+        o.angular_momentum_cg_ma_kg_m2_s = c_mr * h_tot;
+        self.status = status;
+        status
+    }
+}
+
+/// Shape reconstruction plus mean axes in one preallocated struct: the call the controller makes
+/// once per sensor frame.
+#[derive(Clone, Copy, Debug)]
+pub struct FlexibleStateEstimator<T, const NS: usize, const NN: usize, const NM: usize> {
+    /// Shape reconstruction state.
+    pub shape: ShapeEstimator<T, NS, NN>,
+    /// Mean-axis state.
+    pub mean_axis: MeanAxisEstimator<T, NN, NM>,
+}
+
+impl<T: Real, const NS: usize, const NN: usize, const NM: usize>
+    FlexibleStateEstimator<T, NS, NN, NM>
+{
+    /// Combine a shape estimator and a mass model (the mean-axis reference is the shape
+    /// estimator's undeformed shape).
+    pub fn new(
+        shape: ShapeEstimator<T, NS, NN>,
+        mass: MassModel<T, NM>,
+        rotary_inertia: RotaryInertia,
+    ) -> Result<Self, MassModelError> {
+        let mean_axis = MeanAxisEstimator::new(mass, &shape.undeformed, rotary_inertia)?;
+        Ok(Self { shape, mean_axis })
+    }
+
+    /// One sensor frame: curvatures (B components, 1/m) with validity, time since the previous
+    /// frame, root motion. Updates everything in place.
+    pub fn update(
+        &mut self,
+        kappa_b_per_m: &[Vector3<T>; NS],
+        valid: &[bool; NS],
+        dt_s: T,
+        root: &RootMotion<T>,
+    ) -> (ShapeStatus, MeanAxisStatus) {
+        let s = self.shape.update(kappa_b_per_m, valid, dt_s);
+        let m = self.mean_axis.update(
+            &self.shape.shape,
+            &self.shape.velocity_rel_r_m_s,
+            &self.shape.omega_rel_r_rad_s,
+            root,
+        );
+        (s, m)
+    }
+}
