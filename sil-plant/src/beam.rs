@@ -12,6 +12,7 @@
 
 pub mod band;
 pub mod model;
+pub mod modes;
 pub mod physics;
 pub mod so3;
 pub mod statics;

@@ -6,3 +6,4 @@
 
 pub mod aero;
 pub mod beam;
+pub mod structure_file;

@@ -1,0 +1,107 @@
+//! Structure-file schema: strictness (unknown keys, non-physical values, all errors at once with
+//! key paths) and the validation files under `validation/`.
+
+use sil_plant::structure_file::StructureFile;
+
+const GOOD: &str = r#"
+title = "t"
+[boundary]
+type = "clamped-free"
+[[sections]]
+name = "s"
+mass_per_length_kg_m = 1.0
+torsional_stiffness_n_m2 = 1.0
+flat_bending_stiffness_n_m2 = 1.0
+edgewise_bending_stiffness_n_m2 = 1.0
+[[segments]]
+length_m = 1.0
+elements = 4
+section = "s"
+[[segments]]
+length_m = 1.0
+elements = 4
+section = "s"
+dihedral_rad = 0.1745
+[[lumped_masses]]
+s_m = 1.0
+mass_kg = 2.0
+"#;
+
+#[test]
+fn good_file_builds_model_with_kink_and_mass() {
+    let f = StructureFile::parse_str(GOOD).unwrap();
+    let m = f.to_model().unwrap();
+    assert_eq!(m.n_elements(), 8);
+    assert_eq!(m.lumped_masses[0].node, 4);
+    // Dihedral: the outboard tip rises by sin(10 deg) * 1 m.
+    let s = sil_plant::beam::physics::BeamState::undeformed(&m);
+    let tip = s.r_i_m[8];
+    assert!((tip.z - 0.1745f64.sin()).abs() < 1e-12, "{tip:?}");
+    assert!((tip.x - 1.0 - 0.1745f64.cos()).abs() < 1e-12);
+}
+
+#[test]
+fn all_errors_reported_with_key_paths() {
+    let bad = GOOD
+        .replace(
+            "length_m = 1.0\nelements = 4\nsection = \"s\"\ndihedral_rad",
+            "length_m = 0.0\nelements = 4\nsection = \"s\"\ncolour = 3\ndihedral_rad",
+        )
+        .replace(
+            "flat_bending_stiffness_n_m2 = 1.0",
+            "flat_bending_stiffness_n_m2 = -5.0",
+        )
+        .replace("[boundary]\n", "[boundary]\nfoo_m = 1\n");
+    let err = StructureFile::parse_str(&bad).unwrap_err();
+    let text = err.to_string();
+    println!("{text}");
+    assert!(text.contains("segments[1].colour: unknown key"), "{text}");
+    assert!(text.contains("boundary.foo_m: unknown key"), "{text}");
+    assert!(text.contains("segments[1].length_m"), "{text}");
+    assert!(
+        text.contains("sections[0].flat_bending_stiffness_n_m2"),
+        "{text}"
+    );
+    assert_eq!(err.errors.len(), 4, "{text}");
+    let bad2 = GOOD
+        .replace(
+            "length_m = 1.0\nelements = 4\nsection = \"s\"\ndihedral_rad",
+            "length_m = 0.0\nelements = 4\nsection = \"s\"\ndihedral_rad",
+        )
+        .replace(
+            "flat_bending_stiffness_n_m2 = 1.0",
+            "flat_bending_stiffness_n_m2 = -5.0",
+        )
+        .replace("s_m = 1.0\nmass_kg = 2.0", "s_m = 0.3\nmass_kg = -2.0");
+    let err = StructureFile::parse_str(&bad2).unwrap_err();
+    let text = err.to_string();
+    println!("{text}");
+    assert!(text.contains("segments[1].length_m"), "{text}");
+    assert!(
+        text.contains("sections[0].flat_bending_stiffness_n_m2"),
+        "{text}"
+    );
+    assert!(text.contains("lumped_masses[0].mass_kg"), "{text}");
+    assert_eq!(err.errors.len(), 3, "{text}");
+    // Mass not at a node is reported once the rest is valid.
+    let bad3 = GOOD.replace("s_m = 1.0\nmass_kg", "s_m = 0.3\nmass_kg");
+    let text = StructureFile::parse_str(&bad3).unwrap_err().to_string();
+    assert!(
+        text.contains("lumped_masses[0].s_m: 0.3 m is not at a node"),
+        "{text}"
+    );
+}
+
+#[test]
+fn validation_files_parse() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../validation");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let p = entry.unwrap().path();
+        if p.extension().is_some_and(|e| e == "toml") {
+            StructureFile::load(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            n += 1;
+        }
+    }
+    assert!(n >= 5, "found {n} validation files");
+}
