@@ -6,4 +6,5 @@
 
 pub mod aero;
 pub mod beam;
+pub mod strict_toml;
 pub mod structure_file;
