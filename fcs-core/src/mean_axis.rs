@@ -200,6 +200,44 @@ pub struct RootMotion<T> {
     pub omega_r_rad_s: Vector3<T>,
 }
 
+impl<T: Real> RootMotion<T> {
+    /// Root motion from a [`hal::SensorFrame`]: GNSS position (minus `origin_i_m`, a local origin
+    /// that keeps f32 positions precise) and velocity, the IMU attitude quaternion q_ir
+    /// (C^{RI} = C(q_ir)^T) and angular rate. Returns the status of the quaternion conversion
+    /// (a degenerate quaternion gives the identity attitude).
+    pub fn from_sensor_frame(
+        frame: &hal::SensorFrame,
+        origin_i_m: &[f64; 3],
+    ) -> (Self, crate::kinematics::QuaternionStatus) {
+        let [w, x, y, z] = frame.imu.attitude_q_ir;
+        let q = [
+            T::cast_f32(w),
+            T::cast_f32(x),
+            T::cast_f32(y),
+            T::cast_f32(z),
+        ];
+        let (c_ir, st) = crate::kinematics::dcm_from_quaternion(&q);
+        let p = frame.gnss.position_i_m;
+        let [ox, oy, oz] = *origin_i_m;
+        let [vx, vy, vz] = frame.gnss.velocity_i_m_s;
+        let [wx, wy, wz] = frame.imu.angular_rate_r_rad_s;
+        let [px, py, pz] = p;
+        (
+            Self {
+                position_i_m: Vector3::new(
+                    T::cast_f64(px - ox),
+                    T::cast_f64(py - oy),
+                    T::cast_f64(pz - oz),
+                ),
+                velocity_i_m_s: Vector3::new(T::cast_f32(vx), T::cast_f32(vy), T::cast_f32(vz)),
+                c_ri: c_ir.transpose(),
+                omega_r_rad_s: Vector3::new(T::cast_f32(wx), T::cast_f32(wy), T::cast_f32(wz)),
+            },
+            st,
+        )
+    }
+}
+
 impl<T: Real> Default for RootMotion<T> {
     fn default() -> Self {
         Self {

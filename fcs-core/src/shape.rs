@@ -28,8 +28,8 @@
 //!   the curvature linearly to zero at the tip (a free tip carries no bending or torsion moment,
 //!   so κ = M/EI vanishes there); [`Extrapolation::Hold`] keeps the outermost value. Between the
 //!   innermost valid stations of the two halves the interpolation runs straight across the root
-//!   (the moment is continuous there). With no valid station at all the curvature is zero
-//!   (undeformed shape) and the status says so.
+//!   (the moment is continuous there). With no valid station at all the previous shape is held
+//!   (the undeformed shape before the first valid frame) and the status says so.
 //! - Deformation rates: successive reconstructions are differenced, (r_n(t) − r_n(t−dt))/dt and
 //!   −log(C_n(t) C_n(t−dt)^T)/dt, and passed through a first-order low-pass
 //!   y ← y + dt/(τ + dt) (x − y) (backward-Euler discretisation of τ y' + y = x). The results
@@ -544,7 +544,8 @@ fn half_pass<T: Real, const NS: usize, const NN: usize>(
 pub struct ShapeStatus {
     /// Stations used this frame.
     pub valid_station_count: usize,
-    /// No valid station: the undeformed shape was output.
+    /// No valid station: the previous shape was held (the undeformed shape before the first
+    /// valid frame); the rates then decay through the low-pass.
     pub no_valid_stations: bool,
     /// Rates are defined (at least two reconstructions with a positive finite dt).
     pub rates_valid: bool,
@@ -600,6 +601,8 @@ impl<T: Real, const NS: usize, const NN: usize> ShapeEstimator<T, NS, NN> {
 
     /// Reconstruct from one sensor frame: elastic curvatures κ_j (B components, 1/m) with their
     /// validity flags, `dt_s` since the previous frame. Updates shape and rates in place.
+    /// Cost: one SO(3) exponential and left Jacobian per sub-step, (NN + NS + kinks) × substeps
+    /// sub-steps at most.
     pub fn update(
         &mut self,
         kappa_b_per_m: &[Vector3<T>; NS],
@@ -608,7 +611,9 @@ impl<T: Real, const NS: usize, const NN: usize> ShapeEstimator<T, NS, NN> {
     ) -> ShapeStatus {
         let n = self.profile.build(&self.geometry, kappa_b_per_m, valid);
         self.previous = self.shape;
-        reconstruct(&self.geometry, &self.profile, &mut self.shape);
+        if n > 0 {
+            reconstruct(&self.geometry, &self.profile, &mut self.shape);
+        }
         let dt_ok = dt_s.is_finite_real() && dt_s > T::zero();
         if dt_ok && self.updates > 0 {
             let tau = self.geometry.rate_filter_time_constant_s;
@@ -648,4 +653,55 @@ impl<T: Real, const NS: usize, const NN: usize> ShapeEstimator<T, NS, NN> {
         };
         self.status
     }
+}
+
+/// Why a [`hal::StrainArray`] could not be mapped onto a geometry.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StrainMappingError {
+    /// `station_count` differs from `NS`.
+    CountMismatch,
+    /// A station's arc length differs from the geometry's by more than 1 mm.
+    ArcLengthMismatch,
+}
+
+/// Map one [`hal::StrainArray`] (f32 wire data) onto the `NS` stations of a geometry: fills the
+/// curvatures and validity flags (`station_valid` bit j; a station is also invalid if the
+/// frame-level `strain_channel_valid` is false). The station layout must match the geometry (count
+/// and arc lengths within 1 mm); otherwise every station is marked invalid and the mismatch is
+/// returned, so [`ShapeEstimator::update`] then holds the previous shape.
+pub fn stations_from_hal<T: Real, const NS: usize, const NN: usize>(
+    geometry: &WingGeometry<T, NS, NN>,
+    strain: &hal::StrainArray,
+    strain_channel_valid: bool,
+    kappa_b_per_m: &mut [Vector3<T>; NS],
+    valid: &mut [bool; NS],
+) -> Result<(), StrainMappingError> {
+    *valid = [false; NS];
+    if usize::try_from(strain.station_count).ok() != Some(NS) {
+        return Err(StrainMappingError::CountMismatch);
+    }
+    let tol = T::cast_f64(1.0e-3);
+    if geometry
+        .station_arc_length_m
+        .iter()
+        .zip(strain.arc_length_m.iter())
+        .any(|(g, h)| (*g - T::cast_f32(*h)).abs() > tol)
+    {
+        return Err(StrainMappingError::ArcLengthMismatch);
+    }
+    for (j, ((k, v), src)) in kappa_b_per_m
+        .iter_mut()
+        .zip(valid.iter_mut())
+        .zip(strain.curvature_b_per_m.iter())
+        .enumerate()
+    {
+        let [a, b, c] = *src;
+        *k = Vector3::new(T::cast_f32(a), T::cast_f32(b), T::cast_f32(c));
+        let bit = u32::try_from(j)
+            .ok()
+            .and_then(|j| 1u32.checked_shl(j))
+            .unwrap_or(0);
+        *v = strain_channel_valid && (strain.station_valid & bit) != 0;
+    }
+    Ok(())
 }

@@ -520,3 +520,20 @@ fn combined_estimator_f32_agrees_with_f64() {
     assert!(a.cg_r_m.z > 0.5);
     assert!((a.c_rm - Matrix3::identity()).norm() > 1e-4);
 }
+
+#[test]
+fn root_motion_from_hal_sensor_frame() {
+    let mut f = hal::SensorFrame::EMPTY;
+    let c_ri = dcm_from_euler_312(0.4, -0.1, 0.2);
+    let q = fcs_core::kinematics::quaternion_from_dcm(&c_ri.transpose()); // q_ir: R → I
+    f.imu.attitude_q_ir = [q[0] as f32, q[1] as f32, q[2] as f32, q[3] as f32];
+    f.imu.angular_rate_r_rad_s = [0.01, 0.02, -0.03];
+    f.gnss.position_i_m = [1.0e6 + 3.0, 2.0e6 - 1.5, 400.0];
+    f.gnss.velocity_i_m_s = [1.0, 12.0, -0.5];
+    let (rm, st) = RootMotion::<f32>::from_sensor_frame(&f, &[1.0e6, 2.0e6, 0.0]);
+    assert_eq!(st, fcs_core::kinematics::QuaternionStatus::Ok);
+    assert!((rm.c_ri.cast::<f64>() - c_ri).norm() < 1e-6);
+    assert_eq!(rm.position_i_m, Vector3::new(3.0, -1.5, 400.0));
+    assert_eq!(rm.velocity_i_m_s, Vector3::new(1.0, 12.0, -0.5));
+    assert_eq!(rm.omega_r_rad_s, Vector3::new(0.01, 0.02, -0.03));
+}

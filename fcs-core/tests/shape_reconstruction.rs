@@ -355,3 +355,47 @@ fn geometry_validation() {
         GeometryError::BadKinks
     );
 }
+
+#[test]
+fn hal_strain_array_mapping_and_hold_on_loss() {
+    let g = geometry::<f32>(10.0, Extrapolation::TaperToTip, 4);
+    let mut strain = hal::StrainArray::EMPTY;
+    strain.station_count = NS as u32;
+    for (j, s) in stations::<f32>().iter().enumerate() {
+        strain.arc_length_m[j] = *s;
+        strain.curvature_b_per_m[j] = [0.001, -0.02, 0.0005 * j as f32];
+    }
+    strain.station_valid = !(1 << 5); // station 5 failed
+    let mut kappa = [Vector3::zeros(); NS];
+    let mut valid = [false; NS];
+    stations_from_hal(&g, &strain, true, &mut kappa, &mut valid).unwrap();
+    assert_eq!(valid.iter().filter(|v| **v).count(), NS - 1);
+    assert!(!valid[5]);
+    assert_eq!(kappa[7], Vector3::new(0.001, -0.02, 0.0035));
+    // Frame-level invalid: every station invalid.
+    stations_from_hal(&g, &strain, false, &mut kappa, &mut valid).unwrap();
+    assert!(valid.iter().all(|v| !v));
+    // Layout mismatch is reported and invalidates everything.
+    let mut bad = strain;
+    bad.arc_length_m[3] += 0.01;
+    assert_eq!(
+        stations_from_hal(&g, &bad, true, &mut kappa, &mut valid),
+        Err(StrainMappingError::ArcLengthMismatch)
+    );
+    assert!(valid.iter().all(|v| !v));
+    bad = strain;
+    bad.station_count = 3;
+    assert_eq!(
+        stations_from_hal(&g, &bad, true, &mut kappa, &mut valid),
+        Err(StrainMappingError::CountMismatch)
+    );
+    // Losing every station holds the last good shape (and the rates decay).
+    let mut est = ShapeEstimator::new(g);
+    stations_from_hal(&g, &strain, true, &mut kappa, &mut valid).unwrap();
+    est.update(&kappa, &valid, 0.02);
+    let good = est.shape;
+    assert!(good.position_r_m[NN - 1].z > 1.0);
+    let st = est.update(&kappa, &[false; NS], 0.02);
+    assert!(st.no_valid_stations);
+    assert_eq!(est.shape, good);
+}
