@@ -335,6 +335,46 @@ pub struct MeanAxisOutputs<T> {
     pub inertia_cg_dot_ma_kg_m2_s: Matrix3<T>,
     /// H_cg in mean-axis components (kg m²/s).
     pub angular_momentum_cg_ma_kg_m2_s: Vector3<T>,
+    /// Root velocity relative to I, R components (m/s), as used in this update.
+    pub velocity_root_r_m_s: Vector3<T>,
+    /// Root angular velocity Ω_R, R components (rad/s), as used in this update.
+    pub omega_root_r_rad_s: Vector3<T>,
+}
+
+impl<T: Real> MeanAxisOutputs<T> {
+    /// Position of a point given relative to the root (R components) relative to the cg, in
+    /// mean-axis components: C^{MR} (r − r_cg) (m).
+    pub fn position_ma_m(&self, position_r_m: &Vector3<T>) -> Vector3<T> {
+        self.c_rm.transpose() * (position_r_m - self.cg_r_m)
+    }
+
+    /// C^{BM} of a node frame given C^{BR}: maps mean-axis components to the node frame.
+    pub fn c_bm(&self, c_br: &Matrix3<T>) -> Matrix3<T> {
+        c_br * self.c_rm
+    }
+
+    /// Inertial velocity (M components, m/s) of a point of the wing frozen in its current shape
+    /// and moving with the mean axes: V_cg + Ω_M × ρ — the "deformed rigid" velocity the paper's
+    /// force-equation inversion uses (§III.C.2).
+    pub fn rigid_velocity_ma_m_s(&self, position_r_m: &Vector3<T>) -> Vector3<T> {
+        self.velocity_cg_ma_m_s
+            + self
+                .omega_ma_ma_rad_s
+                .cross(&self.position_ma_m(position_r_m))
+    }
+
+    /// Actual inertial velocity (M components, m/s) of a point at `position_r_m` moving with
+    /// `velocity_rel_r_m_s` relative to R: C^{MR} (V_root + Ω_R × r + v_rel).
+    pub fn velocity_ma_m_s(
+        &self,
+        position_r_m: &Vector3<T>,
+        velocity_rel_r_m_s: &Vector3<T>,
+    ) -> Vector3<T> {
+        self.c_rm.transpose()
+            * (self.velocity_root_r_m_s
+                + self.omega_root_r_rad_s.cross(position_r_m)
+                + velocity_rel_r_m_s)
+    }
 }
 
 impl<T: Real> Default for MeanAxisOutputs<T> {
@@ -363,6 +403,8 @@ impl<T: Real> Default for MeanAxisOutputs<T> {
             inertia_cg_ma_kg_m2: zm,
             inertia_cg_dot_ma_kg_m2_s: zm,
             angular_momentum_cg_ma_kg_m2_s: z,
+            velocity_root_r_m_s: z,
+            omega_root_r_rad_s: z,
         }
     }
 }
@@ -783,6 +825,8 @@ impl<T: Real, const NN: usize, const NM: usize> MeanAxisEstimator<T, NN, NM> {
         o.inertia_cg_ma_kg_m2 = c_mr * i_report * c_rm;
         o.inertia_cg_dot_ma_kg_m2_s = c_mr * i_dot * c_rm;
         o.angular_momentum_cg_ma_kg_m2_s = c_mr * h_tot;
+        o.velocity_root_r_m_s = v_root_r;
+        o.omega_root_r_rad_s = om;
         self.status = status;
         status
     }

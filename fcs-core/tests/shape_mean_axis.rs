@@ -537,3 +537,25 @@ fn root_motion_from_hal_sensor_frame() {
     assert_eq!(rm.velocity_i_m_s, Vector3::new(1.0, 12.0, -0.5));
     assert_eq!(rm.omega_r_rad_s, Vector3::new(0.01, 0.02, -0.03));
 }
+
+#[test]
+fn output_helpers_for_the_model_code() {
+    // Rigid motion of a frozen deformed shape: the "deformed rigid" velocity of every node equals
+    // its actual inertial velocity; a deforming shape differs by the relative velocity.
+    let shape = helix_shape(&Vector3::new(0.003, -0.025, 0.002));
+    let mut est = estimator();
+    let rm = root(Vector3::new(0.02, -0.01, 0.05));
+    est.update(&shape, &ZERO, &ZERO, &rm);
+    let o = est.out;
+    for n in 0..NN {
+        let r = shape.position_r_m[n];
+        let v_true_r = rm.c_ri * rm.velocity_i_m_s + rm.omega_r_rad_s.cross(&r);
+        let v_ma = o.c_rm.transpose() * v_true_r;
+        assert!((o.rigid_velocity_ma_m_s(&r) - v_ma).norm() < 1e-12);
+        assert!((o.velocity_ma_m_s(&r, &Vector3::zeros()) - v_ma).norm() < 1e-12);
+        // C^{BM} C^{MR} = C^{BR}
+        assert!((o.c_bm(&shape.c_br[n]) * o.c_rm.transpose() - shape.c_br[n]).norm() < 1e-14);
+    }
+    // The cg itself is at the origin of the mean axes.
+    assert!(o.position_ma_m(&o.cg_r_m).norm() == 0.0);
+}
