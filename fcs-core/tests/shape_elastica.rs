@@ -26,8 +26,10 @@ fn pure_tip_moment_lambda_half() {
     let k = -core::f64::consts::PI / (2.0 * L); // negative κ2 bends upward (+3)
     est.update(&[Vector3::new(0.0, k, 0.0); NS], &[true; NS], 0.01);
     let tip = est.shape.position_r_m[NN - 1];
-    assert!((tip.x / L - 0.6366).abs() < 5e-5, "{}", tip.x / L);
-    assert!((tip.z / L - 0.6366).abs() < 5e-5, "{}", tip.z / L);
+    // Reference: 0.6366 L = (2/π) L; a constant curvature is reconstructed to round-off.
+    let two_over_pi = core::f64::consts::FRAC_2_PI;
+    assert!((tip.x / L - two_over_pi).abs() < 1e-12, "{}", tip.x / L);
+    assert!((tip.z / L - two_over_pi).abs() < 1e-12, "{}", tip.z / L);
     // tip axis 1 points straight up
     let e1 = est.shape.c_br[NN - 1].transpose() * Vector3::x();
     assert!((e1 - Vector3::z()).norm() < 1e-12);
