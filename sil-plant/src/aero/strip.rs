@@ -33,8 +33,6 @@ use nalgebra::{DMatrix, Matrix3, Vector3};
 
 /// Wing chord of the P&H 2006 / seed flying wing, m (reference §1.1).
 pub const WING_CHORD_M: f64 = 2.4384;
-/// Spanwise length over which each P&H 2006 pod's own strip acts, m (reference §1.1).
-pub const POD_LENGTH_M: f64 = 1.8288;
 /// Sea-level air density used by the references, kg/m^3 (reference §1.4).
 pub const SEA_LEVEL_DENSITY_KG_M3: f64 = 1.225;
 
@@ -82,7 +80,7 @@ impl SectionAero {
     }
 
     /// Pod strip of P&H 2006 (reference §1.1/§1.3): chord = wing chord, `CL_alpha = 5`,
-    /// `CD0 = 0.02`, no moment, no flap; acts over [`POD_LENGTH_M`] of span.
+    /// `CD0 = 0.02`, no moment, no flap; acts over [`super::pod::POD_LENGTH_M`] (see [`super::pod`]).
     pub fn pod_ph2006() -> Self {
         Self {
             semichord_m: 0.5 * WING_CHORD_M,
@@ -95,6 +93,15 @@ impl SectionAero {
             cm_delta_per_rad: 0.0,
             has_flap: false,
         }
+    }
+
+    /// The same coefficients with the geometry of a beam segment: `chord_m` and the reference
+    /// axis at `reference_axis_chord_fraction` of the chord from the leading edge
+    /// (`a = 2 fraction - 1`; 0.25 gives `a = -1/2`).
+    pub fn with_geometry(mut self, chord_m: f64, reference_axis_chord_fraction: f64) -> Self {
+        self.semichord_m = 0.5 * chord_m;
+        self.ref_offset_semichords = 2.0 * reference_axis_chord_fraction - 1.0;
+        self
     }
 
     /// Effective flap coefficients `(CL_delta, Cm_delta)`, zero without a flap.
