@@ -38,45 +38,71 @@ pub fn unskew<T: Real>(m: &Matrix3<T>) -> Vector3<T> {
     )
 }
 
-/// The three scalar coefficients (a, b, c) of `exp(phi~) = I + a phi~ + b phi~^2` and of the left
-/// Jacobian `J(phi) = I + b phi~ + c phi~^2`: a = sin t / t, b = (1 - cos t)/t^2,
-/// c = (t - sin t)/t^3 with t = |phi|; Taylor series below [`SERIES_ANGLE_RAD`].
-fn so3_coefficients<T: Real>(phi: &Vector3<T>) -> (T, T, T) {
-    let t2 = phi.norm_squared();
-    let one = T::one();
-    if t2 < T::cast_f64(SERIES_ANGLE_RAD * SERIES_ANGLE_RAD) {
-        let a = one - t2 / T::cast_f64(6.0) + t2 * t2 / T::cast_f64(120.0);
-        let b = T::cast_f64(0.5) - t2 / T::cast_f64(24.0) + t2 * t2 / T::cast_f64(720.0);
-        let c = one / T::cast_f64(6.0) - t2 / T::cast_f64(120.0) + t2 * t2 / T::cast_f64(5040.0);
-        (a, b, c)
+/// Decomposition used by the SO(3) functions: either the small-angle case (series in `phi`
+/// itself) or the angle t = |phi| with the unit axis. The norm is computed with the largest
+/// component factored out so that no finite `phi` overflows.
+enum So3Split<T> {
+    /// |phi| below [`SERIES_ANGLE_RAD`] (including 0): t² = |phi|².
+    Small(T),
+    /// Angle t (rad) and the skew matrix of the unit axis.
+    Large(T, Matrix3<T>),
+}
+
+fn so3_split<T: Real>(phi: &Vector3<T>) -> So3Split<T> {
+    let m = phi.x.abs().max(phi.y.abs()).max(phi.z.abs());
+    if m <= T::zero() {
+        return So3Split::Small(T::zero());
+    }
+    let u = phi / m;
+    let un = u.norm();
+    let t = m * un;
+    if t < T::cast_f64(SERIES_ANGLE_RAD) {
+        So3Split::Small(phi.norm_squared())
     } else {
-        let t = t2.sqrt();
-        let s = t.sin();
-        let half_sin = (t * T::cast_f64(0.5)).sin();
-        // 1 - cos t = 2 sin^2(t/2) avoids the cancellation of the direct form.
-        (
-            s / t,
-            (half_sin * half_sin + half_sin * half_sin) / t2,
-            (t - s) / (t2 * t),
-        )
+        So3Split::Large(t, skew(&(u / un)))
     }
 }
 
 /// SO(3) exponential (Rodrigues): the rotation matrix `exp(phi~)` of the rotation vector `phi`
-/// (angle |phi| about phi/|phi|, active: it rotates vectors by +|phi|). Exactly orthonormal up to
-/// round-off for every finite `phi`; `phi = 0` gives the identity.
+/// (angle |phi| about phi/|phi|, active: it rotates vectors by +|phi|):
+/// I + sin t â~ + (1 − cos t) â~², with 1 − cos t = 2 sin²(t/2) (no cancellation) and the Taylor
+/// series I + (1 − t²/6 + t⁴/120) φ~ + (1/2 − t²/24 + t⁴/720) φ~² below 0.01 rad. Orthonormal up
+/// to round-off and finite for every finite `phi`; `phi = 0` gives the identity.
 pub fn exp_so3<T: Real>(phi: &Vector3<T>) -> Matrix3<T> {
-    let (a, b, _) = so3_coefficients(phi);
-    let k = skew(phi);
-    Matrix3::identity() + k * a + k * k * b
+    match so3_split(phi) {
+        So3Split::Small(t2) => {
+            let one = T::one();
+            let a = one - t2 / T::cast_f64(6.0) + t2 * t2 / T::cast_f64(120.0);
+            let b = T::cast_f64(0.5) - t2 / T::cast_f64(24.0) + t2 * t2 / T::cast_f64(720.0);
+            let k = skew(phi);
+            Matrix3::identity() + k * a + k * k * b
+        }
+        So3Split::Large(t, a) => {
+            let hs = (t * T::cast_f64(0.5)).sin();
+            Matrix3::identity() + a * t.sin() + a * a * (hs * hs * T::cast_f64(2.0))
+        }
+    }
 }
 
 /// Left Jacobian of SO(3): `J(phi) = ∫_0^1 exp(tau phi~) d tau`. It integrates positions over a
 /// step of constant rotation rate: if C(s) = exp(-K~ s) C0 then ∫_0^h C(s)^T ds = C0^T h J(K h).
+/// Finite for every finite `phi` (Taylor series below 0.01 rad).
 pub fn left_jacobian_so3<T: Real>(phi: &Vector3<T>) -> Matrix3<T> {
-    let (_, b, c) = so3_coefficients(phi);
-    let k = skew(phi);
-    Matrix3::identity() + k * b + k * k * c
+    match so3_split(phi) {
+        So3Split::Small(t2) => {
+            let one = T::one();
+            let b = T::cast_f64(0.5) - t2 / T::cast_f64(24.0) + t2 * t2 / T::cast_f64(720.0);
+            let c =
+                one / T::cast_f64(6.0) - t2 / T::cast_f64(120.0) + t2 * t2 / T::cast_f64(5040.0);
+            let k = skew(phi);
+            Matrix3::identity() + k * b + k * k * c
+        }
+        So3Split::Large(t, a) => {
+            // J = I + ((1 − cos t)/t) â~ + ((t − sin t)/t) â~²
+            let hs = (t * T::cast_f64(0.5)).sin();
+            Matrix3::identity() + a * (hs * hs * T::cast_f64(2.0) / t) + a * a * ((t - t.sin()) / t)
+        }
+    }
 }
 
 /// SO(3) logarithm: the rotation vector `phi` (|phi| <= pi) with `exp_so3(phi) == r`, for a

@@ -41,6 +41,10 @@ use crate::kinematics::{Euler312, EulerStatus, euler_312_from_dcm_with_psi, skew
 use crate::shape::{NodeShape, ShapeEstimator, ShapeStatus};
 use nalgebra::{Matrix3, Matrix4, SymmetricEigen, Vector3};
 
+/// Plausibility limit of every input component of [`MeanAxisEstimator::update`] (positions in
+/// m, velocities in m/s, rates in rad/s, rotation entries): beyond it the input is rejected.
+pub const INPUT_LIMIT: f64 = 1.0e8;
+
 /// One rigid body of the mass model: a point mass with rotary inertia, attached to a node.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PointMass<T> {
@@ -73,7 +77,8 @@ pub enum MassModelError {
     Full,
     /// A node index is not below `NN`.
     BadNode,
-    /// Negative or non-finite mass, non-finite offset or inertia, or a non-symmetric inertia.
+    /// Negative, non-finite or implausible (> [`INPUT_LIMIT`]) mass, offset or inertia, or a
+    /// non-symmetric inertia.
     BadValue,
     /// Fewer than two nodes for a beam, or node arc lengths not increasing.
     BadBeam,
@@ -170,7 +175,11 @@ fn check_point<T: Real>(p: &PointMass<T>) -> Result<(), MassModelError> {
         && p.inertia_b_kg_m2.iter().all(|x| x.is_finite_real());
     let asym = (p.inertia_b_kg_m2 - p.inertia_b_kg_m2.transpose()).norm();
     let scale = p.inertia_b_kg_m2.norm() + T::one();
-    if !finite || p.mass_kg < T::zero() || asym > scale * T::cast_f64(1e-6) {
+    let lim = T::cast_f64(INPUT_LIMIT);
+    let bounded = p.mass_kg <= lim
+        && p.offset_b_m.iter().all(|x| x.abs() <= lim)
+        && p.inertia_b_kg_m2.iter().all(|x| x.abs() <= lim);
+    if !finite || !bounded || p.mass_kg < T::zero() || asym > scale * T::cast_f64(1e-6) {
         return Err(MassModelError::BadValue);
     }
     Ok(())
@@ -254,7 +263,8 @@ impl<T: Real> Default for RootMotion<T> {
 pub struct MeanAxisStatus {
     /// Total mass not positive: nothing was updated.
     pub no_mass: bool,
-    /// A non-finite input (shape, rates or root motion): nothing was updated.
+    /// A non-finite or implausible (beyond [`INPUT_LIMIT`]) input (shape, rates or root motion):
+    /// nothing was updated.
     pub non_finite_input: bool,
     /// I_cg not positive definite (e.g. all mass on one line): Ω_M was set to the root rate.
     pub inertia_singular: bool,
@@ -606,7 +616,7 @@ impl<T: Real, const NN: usize, const NM: usize> MeanAxisEstimator<T, NN, NM> {
         if index >= self.mass.count {
             return Err(MassModelError::BadNode);
         }
-        if !mass_kg.is_finite_real() || mass_kg < T::zero() {
+        if !mass_kg.is_finite_real() || mass_kg < T::zero() || mass_kg > T::cast_f64(INPUT_LIMIT) {
             return Err(MassModelError::BadValue);
         }
         if let Some(p) = self.mass.points.get_mut(index) {
@@ -660,8 +670,11 @@ impl<T: Real, const NN: usize, const NM: usize> MeanAxisEstimator<T, NN, NM> {
         root: &RootMotion<T>,
     ) -> MeanAxisStatus {
         let mut status = MeanAxisStatus::default();
-        let finite_v = |v: &Vector3<T>| v.iter().all(|x| x.is_finite_real());
-        let finite_m = |m: &Matrix3<T>| m.iter().all(|x| x.is_finite_real());
+        // Plausibility gate: finite and |x| <= INPUT_LIMIT keeps every product below f32 overflow.
+        let lim = T::cast_f64(INPUT_LIMIT);
+        let ok = |x: &T| x.is_finite_real() && x.abs() <= lim;
+        let finite_v = |v: &Vector3<T>| v.iter().all(ok);
+        let finite_m = |m: &Matrix3<T>| m.iter().all(ok);
         if !(shape.position_r_m.iter().all(finite_v)
             && shape.c_br.iter().all(finite_m)
             && velocity_rel_r_m_s.iter().all(finite_v)

@@ -22,7 +22,7 @@
 //!   (midpoint/Magnus) error in the sub-step length.
 //! - Kinks (dihedral Γ, positive raising the outboard part): C ← C2(−Γ) C on the right half,
 //!   C2(+Γ) C on the left half (frame rotation about the local forward axis 2).
-//! - Invalid stations (flag false or non-finite curvature) are dropped: the curvature is
+//! - Invalid stations (flag false, non-finite or implausible curvature) are dropped: the curvature is
 //!   interpolated linearly between the nearest valid neighbours (bridged).
 //! - Beyond the outermost valid station of a half: [`Extrapolation::TaperToTip`] (default) ramps
 //!   the curvature linearly to zero at the tip (a free tip carries no bending or torsion moment,
@@ -49,6 +49,11 @@ pub const MAX_KINKS_PER_HALF: usize = 8;
 pub const MAX_SUBSTEPS: usize = 256;
 /// Upper bound for `NN` and `NS` accepted by [`WingGeometry::new`].
 pub const MAX_POINTS: usize = 64;
+/// Plausibility limit of a measured curvature component (1/m): a station reporting a bending
+/// radius below 1 mm is treated as failed (invalid).
+pub const MAX_ABS_CURVATURE_PER_M: f64 = 1.0e3;
+/// Accepted range of the frame interval for the rate estimate (s); outside it the rates are held.
+pub const DT_RANGE_S: (f64, f64) = (1.0e-6, 10.0);
 
 /// A kink of the undeformed reference line: the frame jumps by a rotation about the local
 /// forward axis 2 (dihedral change).
@@ -280,7 +285,8 @@ impl<T: Real, const NS: usize> Default for CurvatureProfile<T, NS> {
 
 impl<T: Real, const NS: usize> CurvatureProfile<T, NS> {
     /// Rebuild from one frame of measurements: station j is used if `valid[j]` and all three
-    /// components of `kappa_b_per_m[j]` are finite. Returns the number of valid stations.
+    /// components of `kappa_b_per_m[j]` are finite and within ±[`MAX_ABS_CURVATURE_PER_M`].
+    /// Returns the number of valid stations.
     pub fn build<const NN: usize>(
         &mut self,
         geometry: &WingGeometry<T, NS, NN>,
@@ -298,7 +304,8 @@ impl<T: Real, const NS: usize> CurvatureProfile<T, NS> {
             .zip(valid.iter())
         {
             if *ok
-                && k.iter().all(|x| x.is_finite_real())
+                && k.iter()
+                    .all(|x| x.is_finite_real() && x.abs() <= T::cast_f64(MAX_ABS_CURVATURE_PER_M))
                 && let (Some(ds), Some(dk)) = (self.s_m.get_mut(n), self.kappa_b_per_m.get_mut(n))
             {
                 *ds = *s;
@@ -549,7 +556,7 @@ pub struct ShapeStatus {
     pub no_valid_stations: bool,
     /// Rates are defined (at least two reconstructions with a positive finite dt).
     pub rates_valid: bool,
-    /// `dt_s` was not positive and finite: rates were held, not updated.
+    /// `dt_s` was outside [`DT_RANGE_S`] (or non-finite): rates were held, not updated.
     pub bad_dt: bool,
 }
 
@@ -614,7 +621,9 @@ impl<T: Real, const NS: usize, const NN: usize> ShapeEstimator<T, NS, NN> {
         if n > 0 {
             reconstruct(&self.geometry, &self.profile, &mut self.shape);
         }
-        let dt_ok = dt_s.is_finite_real() && dt_s > T::zero();
+        let dt_ok = dt_s.is_finite_real()
+            && dt_s >= T::cast_f64(DT_RANGE_S.0)
+            && dt_s <= T::cast_f64(DT_RANGE_S.1);
         if dt_ok && self.updates > 0 {
             let tau = self.geometry.rate_filter_time_constant_s;
             let alpha = dt_s / (tau + dt_s);
