@@ -28,5 +28,6 @@ pub mod model;
 pub mod ndi;
 pub mod real;
 pub mod shape;
+pub mod vehicle;
 
 pub use real::Real;

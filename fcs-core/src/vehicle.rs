@@ -1,0 +1,141 @@
+//! The seed vehicle's onboard configuration: geometry, sensor layout and mass model of the
+//! flying wing the paper flies (reference §1: P&H 2006 wing without pods, torsional stiffness
+//! ×5, payload as a point mass at the centre).
+//!
+//! A flight build embeds this default; host code (the SIL runner) builds the same structures
+//! from `vehicles/flying-wing.toml` and the tests check that both agree.
+
+use crate::Real;
+use crate::mean_axis::{MassModel, MassModelError, PointMass};
+use crate::shape::{Extrapolation, GeometryError, HalfWing, WingGeometry};
+use nalgebra::{Matrix3, Vector3};
+
+/// Half span along the beam (m): 24.384 m flat plus 12.192 m at 10° dihedral.
+pub const HALF_SPAN_M: f64 = 36.576;
+/// Arc length of the dihedral break from the root (m).
+pub const KINK_ABS_ARC_LENGTH_M: f64 = 24.384;
+/// Dihedral of the outboard sections (rad), 10°.
+pub const DIHEDRAL_RAD: f64 = 10.0 * core::f64::consts::PI / 180.0;
+/// Chord (m).
+pub const CHORD_M: f64 = 2.4384;
+/// Mass per length (kg/m).
+pub const MASS_PER_LENGTH_KG_M: f64 = 8.929;
+/// Section mass moments of inertia per length i11, i22, i33 (kg m).
+pub const SECTION_INERTIA_KG_M: [f64; 3] = [4.147, 0.691, 3.456];
+/// Signed arc lengths of the five engines, left tip engine first (m).
+pub const ENGINE_ARC_LENGTH_M: [f64; 5] = [-24.384, -12.192, 0.0, 12.192, 24.384];
+/// Light payload (kg), 100 lb.
+pub const PAYLOAD_LIGHT_KG: f64 = 45.35;
+/// Heavy payload (kg), 400 lb.
+pub const PAYLOAD_HEAVY_KG: f64 = 181.4;
+/// Number of onboard nodes: 24 elements of 3.048 m (10 ft) over the span, so the kinks
+/// (±24.384 m) and every engine station fall on nodes.
+pub const NODE_COUNT: usize = 25;
+/// Number of strain-sensor stations: one at each element midpoint.
+pub const STATION_COUNT: usize = 24;
+/// Element length of the onboard grid (m).
+pub const ELEMENT_LENGTH_M: f64 = 2.0 * HALF_SPAN_M / (NODE_COUNT as f64 - 1.0);
+/// Bodies in the onboard mass model: one per node, plus the payload.
+pub const MASS_COUNT: usize = NODE_COUNT + 1;
+/// Index of the payload body in [`seed_mass_model`].
+pub const PAYLOAD_BODY: usize = NODE_COUNT;
+/// Index of the centre node (s = 0).
+pub const CENTRE_NODE: usize = NODE_COUNT / 2;
+
+/// Signed arc lengths of the onboard nodes (m), left tip to right tip.
+pub fn node_arc_lengths<T: Real>() -> [T; NODE_COUNT] {
+    let mut s = [T::zero(); NODE_COUNT];
+    for (k, v) in s.iter_mut().enumerate() {
+        *v = T::cast_f64(-HALF_SPAN_M + ELEMENT_LENGTH_M * k as f64);
+    }
+    s
+}
+
+/// Signed arc lengths of the strain-sensor stations (m): element midpoints.
+pub fn station_arc_lengths<T: Real>() -> [T; STATION_COUNT] {
+    let mut s = [T::zero(); STATION_COUNT];
+    for (k, v) in s.iter_mut().enumerate() {
+        *v = T::cast_f64(-HALF_SPAN_M + ELEMENT_LENGTH_M * (k as f64 + 0.5));
+    }
+    s
+}
+
+/// The seed wing's undeformed geometry with the default sensor layout: 4 integration sub-steps
+/// per interval, 0.1 s deformation-rate filter, curvature tapered to zero at the free tips.
+pub fn seed_geometry<T: Real>() -> Result<WingGeometry<T, STATION_COUNT, NODE_COUNT>, GeometryError>
+{
+    let kinks = [(
+        T::cast_f64(KINK_ABS_ARC_LENGTH_M),
+        T::cast_f64(DIHEDRAL_RAD),
+    )];
+    let half = HalfWing::straight_with_kinks(T::cast_f64(HALF_SPAN_M), &kinks);
+    WingGeometry::new(
+        half,
+        half,
+        node_arc_lengths(),
+        station_arc_lengths(),
+        Extrapolation::TaperToTip,
+        4,
+        T::cast_f64(0.1),
+    )
+}
+
+/// The seed vehicle's mass model: the wing lumped on the nodes (trapezoidal rule) and the
+/// payload point mass at the centre node (body [`PAYLOAD_BODY`]). The five engines are massless
+/// in the reference data.
+pub fn seed_mass_model<T: Real>(payload_kg: T) -> Result<MassModel<T, MASS_COUNT>, MassModelError> {
+    let mut m = MassModel::default();
+    let [i11, i22, i33] = SECTION_INERTIA_KG_M;
+    m.add_beam(
+        &node_arc_lengths::<T>(),
+        T::cast_f64(MASS_PER_LENGTH_KG_M),
+        [T::cast_f64(i11), T::cast_f64(i22), T::cast_f64(i33)],
+    )?;
+    m.push(PointMass {
+        node: CENTRE_NODE,
+        offset_b_m: Vector3::zeros(),
+        mass_kg: payload_kg,
+        inertia_b_kg_m2: Matrix3::zeros(),
+    })?;
+    Ok(m)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_puts_kinks_engines_and_centre_on_nodes() {
+        let s = node_arc_lengths::<f64>();
+        assert!((ELEMENT_LENGTH_M - 3.048).abs() < 1e-12);
+        for target in [-KINK_ABS_ARC_LENGTH_M, 0.0, KINK_ABS_ARC_LENGTH_M]
+            .iter()
+            .chain(ENGINE_ARC_LENGTH_M.iter())
+        {
+            assert!(
+                s.iter().any(|x| (x - target).abs() < 1e-9),
+                "no node at {target}"
+            );
+        }
+        assert!(s[CENTRE_NODE].abs() < 1e-12);
+        assert!(
+            (s[0] + HALF_SPAN_M).abs() < 1e-12 && (s[NODE_COUNT - 1] - HALF_SPAN_M).abs() < 1e-12
+        );
+    }
+
+    #[test]
+    fn mass_model_totals_wing_plus_payload() {
+        let m = seed_mass_model::<f64>(PAYLOAD_HEAVY_KG).unwrap();
+        // Wing 8.929 kg/m × 73.152 m = 653.17 kg (reference: 653.2 kg).
+        let wing = MASS_PER_LENGTH_KG_M * 2.0 * HALF_SPAN_M;
+        assert!((wing - 653.2).abs() < 0.05);
+        assert!((m.total_mass_kg() - (wing + PAYLOAD_HEAVY_KG)).abs() < 1e-9);
+        assert_eq!(m.active()[PAYLOAD_BODY].node, CENTRE_NODE);
+    }
+
+    #[test]
+    fn geometry_is_accepted_in_both_precisions() {
+        assert!(seed_geometry::<f64>().is_ok());
+        assert!(seed_geometry::<f32>().is_ok());
+    }
+}
