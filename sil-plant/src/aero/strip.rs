@@ -245,7 +245,7 @@ impl UnsteadyJacobian {
 
 /// In-plane air speed and its gradient `(dV_T/dv2, dV_T/dv3)` (zero gradient at `V_T = 0`).
 fn airspeed(v2: f64, v3: f64) -> (f64, f64, f64) {
-    let vt = libm::hypot(v2, v3);
+    let vt = (v2 * v2 + v3 * v3).sqrt();
     if vt > 0.0 {
         (vt, v2 / vt, v3 / vt)
     } else {
@@ -339,7 +339,7 @@ fn loads_core(
         force_b_n_per_m: Vector3::new(0.0, f2, f3c + lnc),
         moment_b_n_m_per_m: Vector3::new(m1, 0.0, 0.0),
         airspeed_m_s: vt,
-        angle_of_attack_rad: libm::atan2(wn, v2),
+        angle_of_attack_rad: wn.atan2(v2),
         w34_m_s: w34,
         w34_rate_m_s2: -v3d + e * w1d,
         induced_flow_m_s: lambda0,
