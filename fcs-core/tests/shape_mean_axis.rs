@@ -559,3 +559,72 @@ fn output_helpers_for_the_model_code() {
     // The cg itself is at the origin of the mean axes.
     assert!(o.position_ma_m(&o.cg_r_m).norm() == 0.0);
 }
+
+/// Rate of the Buckens orientation (R components) and Ω_M − Ω_R for the helix shape
+/// K(t) = ε (K0 + K1 t) at t = 0.
+fn buckens_vs_tisserand(eps: f64, base: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    let k0 = Vector3::new(0.002, -0.02, 0.003) * eps + base;
+    let k1 = Vector3::new(-0.001, 0.01, 0.004) * eps;
+    let dt = 1e-5;
+    // Constant curvature on the kinked (reference) wing, from the reconstruction.
+    let shape_at = |t: f64| {
+        let mut g = geometry(10.0);
+        g.extrapolation = Extrapolation::Hold;
+        let mut e = ShapeEstimator::new(g);
+        e.update(&[k0 + k1 * t; NS], &[true; NS], 0.01);
+        e.shape
+    };
+    let (s0, sp, sm) = (shape_at(0.0), shape_at(dt), shape_at(-dt));
+    let v: [Vector3<f64>; NN] =
+        core::array::from_fn(|n| (sp.position_r_m[n] - sm.position_r_m[n]) / (2.0 * dt));
+    let w: [Vector3<f64>; NN] = core::array::from_fn(|n| {
+        let d = (sp.c_br[n] - sm.c_br[n]) / (2.0 * dt);
+        let wb = -d * s0.c_br[n].transpose();
+        s0.c_br[n].transpose() * Vector3::new(wb[(2, 1)], wb[(0, 2)], wb[(1, 0)])
+    });
+    let rm = root(Vector3::zeros());
+    let mut e0 = estimator();
+    e0.update(&s0, &v, &w, &rm);
+    let mut ep = estimator();
+    ep.update(&sp, &ZERO, &ZERO, &rm);
+    let mut em = estimator();
+    em.update(&sm, &ZERO, &ZERO, &rm);
+    // d/dt C^{RM} = ω~ C^{RM} (ω: rate of M relative to R, R components).
+    let qd = (ep.out.c_rm - em.out.c_rm) / (2.0 * dt);
+    let wt = qd * e0.out.c_rm.transpose();
+    let w_b = Vector3::new(wt[(2, 1)], wt[(0, 2)], wt[(1, 0)]);
+    (w_b, e0.out.omega_ma_r_rad_s)
+}
+
+#[test]
+fn buckens_orientation_rate_agrees_with_eq13_to_first_order() {
+    // From the undeformed reference the two mean-axis definitions differ at second order in the
+    // deformation amplitude ε, while each rate is first order.
+    let mut diffs = Vec::new();
+    // (The pitch inertia of the wing is small — masses nearly on a line — so the linear regime
+    // needs small ε.)
+    for &eps in &[0.01, 0.005, 0.0025] {
+        let (w_b, w_t) = buckens_vs_tisserand(eps, &Vector3::zeros());
+        println!(
+            "ε = {eps}: ω_Buckens {:.4e}, Ω_M − Ω_R {:.4e}, difference {:.3e}",
+            w_b.norm(),
+            w_t.norm(),
+            (w_b - w_t).norm()
+        );
+        assert!(w_t.norm() > 1e-4 * eps);
+        diffs.push((w_b - w_t).norm());
+    }
+    for d in diffs.windows(2) {
+        let order = (d[0] / d[1]).log2();
+        assert!((order - 2.0).abs() < 0.2, "order {order}");
+    }
+    // About a large static deformation (U shape) a dynamic deformation makes them differ at first
+    // order in the dynamic amplitude (weighted by the static deformation): measured here.
+    let (w_b, w_t) = buckens_vs_tisserand(0.1, &Vector3::new(0.0, -0.03, 0.0));
+    println!(
+        "static U + dynamic: |ω_Buckens| {:.3e}, |Ω_M − Ω_R| {:.3e}, diff {:.3e}",
+        w_b.norm(),
+        w_t.norm(),
+        (w_b - w_t).norm()
+    );
+}
