@@ -14,7 +14,7 @@ pub mod theodorsen;
 pub use peters::{DEFAULT_INFLOW_STATES, PetersInflow};
 pub use pod::{POD_DROP_M, POD_LENGTH_M, PodJacobian, PodLoads, PodStrip};
 pub use strip::{
-    LoadJacobian, SEA_LEVEL_DENSITY_KG_M3, SectionAero, SectionMotion, StripLoads,
+    AirData, LoadJacobian, SEA_LEVEL_DENSITY_KG_M3, SectionAero, SectionMotion, StripLoads,
     UnsteadyJacobian, WING_CHORD_M, quasi_steady_loads, unsteady_loads,
 };
 pub use theodorsen::{theodorsen_exact, wagner_jones};

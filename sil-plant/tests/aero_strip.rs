@@ -328,6 +328,19 @@ fn uniform_wind() {
         w_i,
     );
     assert!((mo.velocity_rate_b_m_s2 + dwb).norm() < 1e-8);
+    // AirData rotates the inertial wind into B: default is still air.
+    let air = sil_plant::aero::AirData::default();
+    assert_eq!(air.density_kg_m3, 1.225);
+    assert_eq!(air.wind_i_m_s, Vector3::zeros());
+    let air = sil_plant::aero::AirData {
+        wind_i_m_s: w_i,
+        ..air
+    };
+    let c_bi = nalgebra::Rotation3::from_euler_angles(0.1, -0.2, 0.3).into_inner();
+    let v = Vector3::new(0.5, 12.0, -0.3);
+    let m = air.section_motion(&c_bi, v, omega, Vector3::zeros(), Vector3::zeros());
+    assert!((m.velocity_b_m_s - (v - c_bi * w_i)).norm() < 1e-14);
+    assert!((m.velocity_rate_b_m_s2 - omega.cross(&(c_bi * w_i))).norm() < 1e-14);
 }
 
 fn test_motion() -> SectionMotion {

@@ -158,6 +158,47 @@ impl SectionMotion {
     }
 }
 
+/// Atmosphere seen by the strips: density and a uniform wind, constant in the inertial frame.
+/// Default: sea level (1.225 kg/m^3), no wind.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AirData {
+    /// Air density, kg/m^3.
+    pub density_kg_m3: f64,
+    /// Wind velocity, inertial components, m/s.
+    pub wind_i_m_s: Vector3<f64>,
+}
+
+impl Default for AirData {
+    fn default() -> Self {
+        Self {
+            density_kg_m3: SEA_LEVEL_DENSITY_KG_M3,
+            wind_i_m_s: Vector3::zeros(),
+        }
+    }
+}
+
+impl AirData {
+    /// Air-relative motion of a section with frame `c_bi` (maps inertial components to B),
+    /// inertial velocity and angular velocity in B components and the rates of those B
+    /// components; see [`SectionMotion::from_body_and_wind`].
+    pub fn section_motion(
+        &self,
+        c_bi: &Matrix3<f64>,
+        velocity_b_m_s: Vector3<f64>,
+        omega_b_rad_s: Vector3<f64>,
+        velocity_rate_b_m_s2: Vector3<f64>,
+        omega_rate_b_rad_s2: Vector3<f64>,
+    ) -> SectionMotion {
+        SectionMotion::from_body_and_wind(
+            velocity_b_m_s,
+            omega_b_rad_s,
+            velocity_rate_b_m_s2,
+            omega_rate_b_rad_s2,
+            c_bi * self.wind_i_m_s,
+        )
+    }
+}
+
 /// Airloads per unit span on one strip and the flow quantities behind them.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct StripLoads {
