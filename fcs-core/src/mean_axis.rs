@@ -29,7 +29,11 @@
 //! Horn's quaternion method (largest eigenvector of a symmetric 4×4 matrix), which always returns
 //! a proper rotation. Buckens' condition linearised is Σ μ ρ0 × u = 0, whose time derivative is
 //! the linearised Tisserand condition (zero relative angular momentum) that Eq. 13 enforces: the
-//! two definitions agree to first order in the deformation. Then C^{MI} = Q^T C^{RI}, the mean-axis
+//! two definitions agree to first order in the deformation (the difference of the rates is second
+//! order, tested; for this wing the pitch inertia is small, so the pitch-rate difference can reach
+//! several per cent under large deformation rates). [`OrientationMode::Blended`] removes that
+//! inconsistency: it propagates C^{RM} with Ω_M − Ω_R and pulls it slowly (time constant τ)
+//! toward the Buckens fit. Then C^{MI} = Q^T C^{RI}, the mean-axis
 //! 3-1-2 Euler angles follow from it, and the inertial cg position and velocity from the root
 //! GNSS position/velocity and the root attitude.
 //!
@@ -37,7 +41,9 @@
 //! moment equations (paper Eqs. 14, 15, 19).
 
 use crate::Real;
-use crate::kinematics::{Euler312, EulerStatus, euler_312_from_dcm_with_psi, skew};
+use crate::kinematics::{
+    Euler312, EulerStatus, euler_312_from_dcm_with_psi, exp_so3, log_so3, reorthonormalize, skew,
+};
 use crate::shape::{NodeShape, ShapeEstimator, ShapeStatus};
 use nalgebra::{Matrix3, Matrix4, SymmetricEigen, Vector3};
 
@@ -196,6 +202,25 @@ pub enum RotaryInertia {
     PaperEq13,
 }
 
+/// How the mean-axis orientation C^{RM} is produced each update.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum OrientationMode<T> {
+    /// Buckens' best fit every update (algebraic, drift-free; its rate agrees with Ω_M only to
+    /// first order in the deformation).
+    #[default]
+    Buckens,
+    /// Complementary blend: C^{RM} is propagated with the Eq. 13 relative rate Ω_M − Ω_R
+    /// (exact exponential over dt) and pulled toward the Buckens fit with time constant τ:
+    /// Q ← Q_p exp(α log(Q_p^T Q_B)), α = dt/(τ + dt). High frequencies follow Eq. 13 (so the
+    /// Euler-angle rates are consistent with Ω_M through Eq. 18), low frequencies follow Buckens
+    /// (no drift). Needs `dt` ([`MeanAxisEstimator::update_with_dt`]); a missing or bad dt
+    /// re-initialises to the Buckens fit.
+    Blended {
+        /// Time constant τ of the pull toward Buckens (s), > 0.
+        time_constant_s: T,
+    },
+}
+
 /// Root-frame motion measured at the root reference point (IMU + GNSS at the wing centre).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RootMotion<T> {
@@ -325,8 +350,11 @@ pub struct MeanAxisOutputs<T> {
     /// Relative angular momentum of the deformation about the cg (incl. bodies' spin relative to
     /// M in `Include` mode), R components (diagnostic, ~0).
     pub relative_angular_momentum_r_kg_m2_s: Vector3<T>,
-    /// C^{RM} = Q (best-fit rotation): maps mean-axis components to root components.
+    /// C^{RM}: maps mean-axis components to root components (the Buckens fit, or the blend of
+    /// [`OrientationMode::Blended`]).
     pub c_rm: Matrix3<T>,
+    /// The Buckens best fit Q of this update (equal to `c_rm` in `Buckens` mode).
+    pub c_rm_buckens: Matrix3<T>,
     /// C^{MI}: maps inertial components to mean-axis components.
     pub c_mi: Matrix3<T>,
     /// Mean-axis 3-1-2 Euler angles (psi_mi, theta_mi, phi_mi).
@@ -404,6 +432,7 @@ impl<T: Real> Default for MeanAxisOutputs<T> {
             relative_momentum_r_kg_m_s: z,
             relative_angular_momentum_r_kg_m2_s: z,
             c_rm: Matrix3::identity(),
+            c_rm_buckens: Matrix3::identity(),
             c_mi: Matrix3::identity(),
             euler_ma: Euler312::default(),
             position_cg_i_m: z,
@@ -556,6 +585,9 @@ pub struct MeanAxisEstimator<T, const NN: usize, const NM: usize> {
     mass: MassModel<T, NM>,
     /// Which inertias enter Ω_M.
     pub rotary_inertia: RotaryInertia,
+    /// How the orientation is produced (default Buckens).
+    pub orientation: OrientationMode<T>,
+    blend_initialized: bool,
     undeformed: NodeShape<T, NN>,
     /// Reference positions about the reference cg (undeformed shape, R0 components).
     ref_rho: [Vector3<T>; NM],
@@ -590,6 +622,8 @@ impl<T: Real, const NN: usize, const NM: usize> MeanAxisEstimator<T, NN, NM> {
         let mut s = Self {
             mass,
             rotary_inertia,
+            orientation: OrientationMode::Buckens,
+            blend_initialized: false,
             undeformed: *undeformed,
             ref_rho: [Vector3::zeros(); NM],
             ref_c: [Matrix3::identity(); NM],
@@ -661,13 +695,33 @@ impl<T: Real, const NN: usize, const NM: usize> MeanAxisEstimator<T, NN, NM> {
     }
 
     /// Update from the current shape (positions and frames relative to R), the node velocities
-    /// and angular velocities relative to R (R components) and the root motion.
+    /// and angular velocities relative to R (R components) and the root motion, without a time
+    /// step (the orientation is the Buckens fit even in `Blended` mode, which is re-initialised).
     pub fn update(
         &mut self,
         shape: &NodeShape<T, NN>,
         velocity_rel_r_m_s: &[Vector3<T>; NN],
         omega_rel_r_rad_s: &[Vector3<T>; NN],
         root: &RootMotion<T>,
+    ) -> MeanAxisStatus {
+        self.update_with_dt(
+            shape,
+            velocity_rel_r_m_s,
+            omega_rel_r_rad_s,
+            root,
+            T::zero(),
+        )
+    }
+
+    /// As [`MeanAxisEstimator::update`], with the time `dt_s` since the previous update (used by
+    /// [`OrientationMode::Blended`]; valid range as [`crate::shape::DT_RANGE_S`]).
+    pub fn update_with_dt(
+        &mut self,
+        shape: &NodeShape<T, NN>,
+        velocity_rel_r_m_s: &[Vector3<T>; NN],
+        omega_rel_r_rad_s: &[Vector3<T>; NN],
+        root: &RootMotion<T>,
+        dt_s: T,
     ) -> MeanAxisStatus {
         let mut status = MeanAxisStatus::default();
         // Plausibility gate: finite and |x| <= INPUT_LIMIT keeps every product below f32 overflow.
@@ -802,14 +856,39 @@ impl<T: Real, const NN: usize, const NM: usize> MeanAxisEstimator<T, NN, NM> {
                 h_rel += j * w_rel;
             }
         }
-        // Orientation: Buckens best fit, held if ill-conditioned.
-        let c_rm = match best_fit_rotation(&bmat) {
-            Some(q) => q,
-            None => {
-                status.attitude_ill_conditioned = true;
-                self.out.c_rm
+        // Orientation: Buckens best fit (held if ill-conditioned), optionally blended with the
+        // propagation by Ω_M − Ω_R.
+        let q_b = best_fit_rotation(&bmat);
+        if q_b.is_none() {
+            status.attitude_ill_conditioned = true;
+        }
+        let q_b_or_prev = q_b.unwrap_or(self.out.c_rm_buckens);
+        let c_rm = match self.orientation {
+            OrientationMode::Buckens => q_b_or_prev,
+            OrientationMode::Blended { time_constant_s } => {
+                let (lo, hi) = crate::shape::DT_RANGE_S;
+                let dt_ok = dt_s.is_finite_real()
+                    && dt_s >= T::cast_f64(lo)
+                    && dt_s <= T::cast_f64(hi)
+                    && time_constant_s.is_finite_real()
+                    && time_constant_s >= T::zero();
+                if self.blend_initialized && dt_ok {
+                    let pred = exp_so3(&((omega_m - om) * dt_s)) * self.out.c_rm;
+                    let blended = match q_b {
+                        Some(qb) => {
+                            let alpha = dt_s / (time_constant_s + dt_s);
+                            pred * exp_so3(&(log_so3(&(pred.transpose() * qb)) * alpha))
+                        }
+                        None => pred,
+                    };
+                    reorthonormalize(&blended)
+                } else {
+                    self.blend_initialized = q_b.is_some();
+                    q_b_or_prev
+                }
             }
         };
+        self.out.c_rm_buckens = q_b_or_prev;
         let c_mr = c_rm.transpose();
         let c_mi = c_mr * root.c_ri;
         let (euler, est) = euler_312_from_dcm_with_psi(&c_mi, self.out.euler_ma.psi_rad);
@@ -879,11 +958,12 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize>
         root: &RootMotion<T>,
     ) -> (ShapeStatus, MeanAxisStatus) {
         let s = self.shape.update(kappa_b_per_m, valid, dt_s);
-        let m = self.mean_axis.update(
+        let m = self.mean_axis.update_with_dt(
             &self.shape.shape,
             &self.shape.velocity_rel_r_m_s,
             &self.shape.omega_rel_r_rad_s,
             root,
+            dt_s,
         );
         (s, m)
     }

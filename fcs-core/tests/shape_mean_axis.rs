@@ -628,3 +628,95 @@ fn buckens_orientation_rate_agrees_with_eq13_to_first_order() {
         (w_b - w_t).norm()
     );
 }
+
+#[test]
+fn blended_orientation_converges_to_buckens_and_follows_eq13() {
+    // 1. Static shapes: after a jump of the shape, the blend approaches the new Buckens fit
+    //    geometrically, the residual rotation angle shrinking exactly by (1 − α) per frame.
+    let mut g = geometry(10.0);
+    g.extrapolation = Extrapolation::Hold;
+    let shape_of = |k: Vector3<f64>| {
+        let mut e = ShapeEstimator::new(g);
+        e.update(&[k; NS], &[true; NS], 0.01);
+        e.shape
+    };
+    let a = shape_of(Vector3::new(0.0, -0.01, 0.0));
+    let b = shape_of(Vector3::new(0.003, -0.01, 0.002));
+    let mut est = estimator();
+    est.orientation = OrientationMode::Blended {
+        time_constant_s: 0.5,
+    };
+    let rm = root(Vector3::new(0.0, 0.0, 0.01));
+    let dt = 0.02;
+    est.update_with_dt(&a, &ZERO, &ZERO, &rm, dt);
+    assert_eq!(est.out.c_rm, est.out.c_rm_buckens); // initialised to the fit
+    let angle = |e: &MeanAxisEstimator<f64, NN, NM>| {
+        fcs_core::kinematics::log_so3(&(e.out.c_rm.transpose() * e.out.c_rm_buckens)).norm()
+    };
+    est.update_with_dt(&b, &ZERO, &ZERO, &rm, dt);
+    let alpha = dt / (0.5 + dt);
+    let first = angle(&est);
+    assert!(first > 1e-4);
+    for _ in 0..20 {
+        est.update_with_dt(&b, &ZERO, &ZERO, &rm, dt);
+    }
+    let expect = first * (1.0 - alpha).powi(20);
+    assert!(
+        (angle(&est) - expect).abs() < 1e-9 * first,
+        "{} vs {expect}",
+        angle(&est)
+    );
+
+    // 2. Oscillating deformation about a U shape, full pipeline: the blended orientation's rate
+    //    matches Ω_M − Ω_R far better than the pure Buckens orientation's rate.
+    let run = |mode: OrientationMode<f64>| {
+        let mut g2 = geometry(10.0);
+        g2.rate_filter_time_constant_s = 0.0;
+        let mut m = FlexibleStateEstimator::new(
+            ShapeEstimator::new(g2),
+            mass_model(),
+            RotaryInertia::Include,
+        )
+        .unwrap();
+        m.mean_axis.orientation = mode;
+        let st: [f64; NS] = core::array::from_fn(|j| -34.29 + 4.572 * j as f64);
+        let dt = 0.005;
+        let mut prev_q = Matrix3::identity();
+        let mut err_sum = 0.0;
+        let mut rate_sum = 0.0;
+        for k in 0..400 {
+            let t = dt * k as f64;
+            let kappa: [Vector3<f64>; NS] = core::array::from_fn(|j| {
+                let x = st[j] / HALF;
+                let u = -0.03 * (1.0 - x * x);
+                let d = 0.004 * (2.0 * t).sin();
+                Vector3::new(
+                    0.002 * d / 0.004 * x,
+                    u + d * (1.0 - x * x),
+                    0.3 * d * (1.0 - x.abs()),
+                )
+            });
+            m.update(&kappa, &[true; NS], dt, &rm);
+            let q = m.mean_axis.out.c_rm;
+            if k > 200 {
+                // ω~ ≈ (Q − Q_prev) Q^T / dt at mid-interval vs the mean of Ω_M − Ω_R.
+                let wt = (q - prev_q) * q.transpose() / dt;
+                let w_q = Vector3::new(wt[(2, 1)], wt[(0, 2)], wt[(1, 0)]);
+                let w_t = m.mean_axis.out.omega_ma_r_rad_s - rm.omega_r_rad_s;
+                err_sum += (w_q - w_t).norm();
+                rate_sum += w_t.norm();
+            }
+            prev_q = q;
+        }
+        (err_sum / rate_sum, rate_sum / 199.0)
+    };
+    let (e_b, mean_rate) = run(OrientationMode::Buckens);
+    let (e_bl, _) = run(OrientationMode::Blended {
+        time_constant_s: 2.0,
+    });
+    println!(
+        "mean |Ω_M − Ω_R| {mean_rate:.3e} rad/s; relative rate mismatch: Buckens {e_b:.3e}, blended {e_bl:.3e}"
+    );
+    assert!(mean_rate > 1e-3);
+    assert!(e_bl < 0.2 * e_b, "blended {e_bl} vs Buckens {e_b}");
+}
