@@ -531,7 +531,11 @@ impl<T: Real> Allocator<T> {
         let mut report = limit_demand(demand, &fallback, &self.config);
         self.last_applied = Some(report.applied);
         let target = mix(&report.applied);
-        let (cmd, flags, det) = self.emit_inner(&target, header);
+        let header = CommandHeader {
+            flags: header.flags | report.flags,
+            ..*header
+        };
+        let (cmd, flags, det) = self.emit_inner(&target, &header);
         report.flags |= flags;
         report.detail |= det;
         (cmd, report)
