@@ -208,6 +208,18 @@ fn ndi_at_trim_returns_trim_and_newton_converges_fast() {
     assert!(fi.phi_c_rad.abs() < 1e-9);
     assert!((fi.thrust_n - tr.controls.thrust_n).abs() < 1e-6);
 
+    // The iteration cap is honoured: with a cap of 1 the same start does not converge, and the
+    // fallback returns the previous solution.
+    let capped = NdiConfig {
+        max_newton_iterations: 1,
+        ..cfg
+    };
+    let fi1 = force_inversion(&ac, &capped, &inputs, &mem2);
+    assert_eq!(fi1.iterations, 1);
+    assert!(!fi1.converged && fi1.flags.contains(NdiFlags::NEWTON_NOT_CONVERGED));
+    assert_eq!(fi1.theta_c_rad, mem2.theta_c_rad);
+    assert_eq!(fi1.thrust_n, mem2.controls.thrust_n);
+
     // A climb demand γ_c = 0.01: thrust rises by ≈ W sin γ / 5 (Eq. 14 along the path).
     let climb = NdiInputs {
         gamma_c_rad: 0.01,

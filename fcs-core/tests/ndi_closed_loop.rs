@@ -1,0 +1,300 @@
+//! Closed-loop checks of the multistep NDI (paper §III.C and §IV.B-C) on a rigid 6-DOF plant
+//! that integrates the onboard model itself (RK4, f64), with the controller run at 50 Hz
+//! (zero-order hold) in f64 or in f32.
+//!
+//! - Pitch: with φ = 0 the inner loops give θ'' + K_Ω θ' + K_Ω K_θ θ = K_Ω K_θ θ_c
+//!   (ω_n = 0.316 rad/s, ζ = 1.581).
+//! - Altitude: with Eq. 17, ḣ ≈ V_c (h_c − h)/L_h: first order, τ = 100 s.
+//! - Circle R = 6096 m centred at (6096, 0), entered at the origin flying +Y: captured.
+
+use fcs_core::Real;
+use fcs_core::guidance::{
+    Circle, GuidanceConfig, L1Guidance, Line, Path, TurnDirection, altitude_command,
+};
+use fcs_core::kinematics::Euler312;
+use fcs_core::model::seed::seed_aircraft;
+use fcs_core::model::{Controls, RigidAircraft, RigidBodyState, rigid_body_rates};
+use fcs_core::ndi::{
+    NdiConfig, NdiController, NdiFlags, NdiInputs, NdiMemory, TrimSolution, attitude_loops,
+    trim_level_flight,
+};
+use nalgebra::{Vector2, Vector3};
+
+const NS: usize = 24;
+const V: f64 = 12.19;
+const DT: f64 = 0.02;
+
+type State = RigidBodyState<f64>;
+
+fn add(s: &State, d: &fcs_core::model::RigidBodyRates<f64>, h: f64) -> State {
+    State {
+        position_i_m: s.position_i_m + d.position_dot_i_m_s * h,
+        euler: Euler312 {
+            psi_rad: s.euler.psi_rad + d.euler_rates.psi_dot_rad_s * h,
+            theta_rad: s.euler.theta_rad + d.euler_rates.theta_dot_rad_s * h,
+            phi_rad: s.euler.phi_rad + d.euler_rates.phi_dot_rad_s * h,
+        },
+        velocity_ma_m_s: s.velocity_ma_m_s + d.velocity_dot_ma_m_s2 * h,
+        omega_ma_rad_s: s.omega_ma_rad_s + d.omega_dot_ma_rad_s2 * h,
+    }
+}
+
+/// One classical RK4 step of the rigid plant with controls held.
+fn rk4(ac: &RigidAircraft<f64, NS>, s: &State, u: &Controls<f64>, h: f64) -> State {
+    let f = |x: &State| rigid_body_rates(ac, x, u).0;
+    let k1 = f(s);
+    let k2 = f(&add(s, &k1, 0.5 * h));
+    let k3 = f(&add(s, &k2, 0.5 * h));
+    let k4 = f(&add(s, &k3, h));
+    let mut out = add(s, &k1, h / 6.0);
+    out = add(&out, &k2, h / 3.0);
+    out = add(&out, &k3, h / 3.0);
+    add(&out, &k4, h / 6.0)
+}
+
+fn trimmed_state(tr: &TrimSolution<f64>) -> State {
+    State {
+        position_i_m: Vector3::zeros(),
+        euler: Euler312 {
+            psi_rad: 0.0,
+            theta_rad: tr.theta_rad,
+            phi_rad: 0.0,
+        },
+        velocity_ma_m_s: Vector3::new(0.0, V * tr.theta_rad.cos(), -V * tr.theta_rad.sin()),
+        omega_ma_rad_s: Vector3::zeros(),
+    }
+}
+
+fn c<T: Real>(x: f64) -> T {
+    T::cast_f64(x)
+}
+fn cv<T: Real>(v: &Vector3<f64>) -> Vector3<T> {
+    Vector3::new(c(v.x), c(v.y), c(v.z))
+}
+
+/// Controller-side inputs (type T) from the plant state.
+fn inputs<T: Real>(s: &State, a_lat: f64, gamma_c: f64, chi: f64) -> NdiInputs<T> {
+    NdiInputs {
+        accel_lateral_m_s2: c(a_lat),
+        gamma_c_rad: c(gamma_c),
+        chi_rad: c(chi),
+        euler: Euler312 {
+            psi_rad: c(s.euler.psi_rad),
+            theta_rad: c(s.euler.theta_rad),
+            phi_rad: c(s.euler.phi_rad),
+        },
+        velocity_ma_m_s: cv(&s.velocity_ma_m_s),
+        omega_ma_rad_s: cv(&s.omega_ma_rad_s),
+    }
+}
+
+fn controls_f64<T: Real>(u: &Controls<T>) -> Controls<f64> {
+    Controls {
+        thrust_n: u.thrust_n.as_f64(),
+        delta_thrust_n: u.delta_thrust_n.as_f64(),
+        elevator_rad: u.elevator_rad.as_f64(),
+        aileron_rad: u.aileron_rad.as_f64(),
+    }
+}
+
+fn memory<T: Real>(tr: &TrimSolution<f64>) -> NdiMemory<T> {
+    NdiMemory {
+        controls: Controls {
+            thrust_n: c(tr.controls.thrust_n),
+            delta_thrust_n: T::zero(),
+            elevator_rad: c(tr.controls.elevator_rad),
+            aileron_rad: T::zero(),
+        },
+        theta_c_rad: c(tr.theta_rad),
+        phi_c_rad: T::zero(),
+    }
+}
+
+fn chi_of(s: &State) -> f64 {
+    let v = s.velocity_i_m_s();
+    v.x.atan2(v.y)
+}
+
+/// Pitch step Δθ_c through the inner loops only (steps 3-5), T held at trim. Returns the
+/// maximum |θ − θ_ode| over 60 s.
+fn pitch_step<T: Real>(u_bend: f64) -> f64 {
+    let plant = seed_aircraft::<f64, NS>(45.35, u_bend).unwrap();
+    let ctrl_ac = seed_aircraft::<T, NS>(c(45.35), c(u_bend)).unwrap();
+    let tr = trim_level_flight(&plant, V, 20);
+    let cfg = NdiConfig::<T>::seed();
+    let mut s = trimmed_state(&tr);
+    let mut prev = memory::<T>(&tr).controls;
+    let th0 = tr.theta_rad;
+    let d = 0.02; // rad
+    let th_c = th0 + d;
+    // Analytic: x = θ − θ_c, x'' + x' + 0.1 x = 0, x(0) = −d, x'(0) = 0.
+    let disc = (1.0f64 - 0.4).sqrt();
+    let (r1, r2) = ((-1.0 + disc) / 2.0, (-1.0 - disc) / 2.0);
+    let (a, b) = (-d * r2 / (r2 - r1), d * r1 / (r2 - r1));
+    let mut err_max = 0.0f64;
+    let steps = (60.0 / DT) as usize;
+    for k in 0..steps {
+        let t = k as f64 * DT;
+        let ode = th_c + a * (r1 * t).exp() + b * (r2 * t).exp();
+        err_max = err_max.max((s.euler.theta_rad - ode).abs());
+        let inp = inputs::<T>(&s, 0.0, 0.0, chi_of(&s));
+        let out = attitude_loops(
+            &ctrl_ac,
+            &cfg,
+            &inp,
+            c(th_c),
+            T::zero(),
+            c(tr.controls.thrust_n),
+            &prev,
+        );
+        assert!(!out.flags.contains(NdiFlags::MOMENT_SINGULAR));
+        prev = out.controls;
+        s = rk4(&plant, &s, &controls_f64(&out.controls), DT);
+    }
+    // Lateral states untouched by a symmetric manoeuvre (f32: round-off noise of the
+    // controller's sums, regulated by the same loops).
+    let lat_tol = if T::default_epsilon().as_f64() > 1e-10 {
+        1e-4
+    } else {
+        1e-9
+    };
+    assert!(
+        s.euler.phi_rad.abs() < lat_tol && s.euler.psi_rad.abs() < lat_tol,
+        "phi {} psi {}",
+        s.euler.phi_rad,
+        s.euler.psi_rad
+    );
+    assert!((s.euler.theta_rad - th_c).abs() < 0.02 * d);
+    err_max
+}
+
+#[test]
+fn pitch_step_follows_second_order_law_f64_f32() {
+    let e64 = pitch_step::<f64>(0.0);
+    let e64_u = pitch_step::<f64>(-0.004);
+    let e32 = pitch_step::<f32>(0.0);
+    println!(
+        "pitch step 0.02 rad: max |theta - ode| f64 {e64:.3e} rad (U-bent {e64_u:.3e}), f32 {e32:.3e}"
+    );
+    // Zero-order hold at 50 Hz delays the moment by ~DT/2: error O(DT) relative to the step
+    // (measured 0.28 % of the step).
+    assert!(e64 < 0.005 * 0.02, "{e64}");
+    assert!(e64_u < 0.005 * 0.02, "{e64_u}");
+    assert!(e32 < 0.005 * 0.02, "{e32}");
+}
+
+/// Full loop: L1 guidance on the +Y line, altitude law, NDI. Climb by `dh`. Returns
+/// (max |h − h_c (1 − e^{−t/100})| for t ≥ 60 s, final |h − h_c|, max Newton iterations).
+fn climb<T: Real>(dh: f64, t_end: f64) -> (f64, f64, u8) {
+    let plant = seed_aircraft::<f64, NS>(45.35, 0.0).unwrap();
+    let ctrl_ac = seed_aircraft::<T, NS>(c(45.35), T::zero()).unwrap();
+    let tr = trim_level_flight(&plant, V, 20);
+    let mut guid = L1Guidance::<f64, 2>::new(
+        GuidanceConfig::seed(),
+        Path::Line(Line::through_point(Vector2::zeros(), Vector2::new(0.0, 1.0)).unwrap()),
+    );
+    let mut ctrl = NdiController::new(NdiConfig::<T>::seed(), memory::<T>(&tr));
+    let mut s = trimmed_state(&tr);
+    let mut err_max = 0.0f64;
+    let mut it_max = 0u8;
+    let steps = (t_end / DT) as usize;
+    for k in 0..steps {
+        let t = k as f64 * DT;
+        let h = s.position_i_m.z;
+        if t >= 60.0 {
+            err_max = err_max.max((h - dh * (1.0 - (-t / 100.0).exp())).abs());
+        }
+        let g = guid.update(&s.position_i_m, &s.velocity_i_m_s(), dh);
+        let (gamma_c, _) = altitude_command(&guid.config, dh, h);
+        let out = ctrl.update(
+            &ctrl_ac,
+            &inputs::<T>(&s, g.accel_lateral_m_s2, gamma_c, g.chi_rad),
+        );
+        assert!(
+            !out.flags.contains(NdiFlags::NEWTON_NOT_CONVERGED),
+            "t={t}: {:?}",
+            out.flags
+        );
+        it_max = it_max.max(out.newton_iterations);
+        s = rk4(&plant, &s, &controls_f64(&out.controls), DT);
+    }
+    (err_max, (s.position_i_m.z - dh).abs(), it_max)
+}
+
+#[test]
+fn climb_follows_first_order_altitude_law_f64_f32() {
+    let dh = 12.19;
+    let (e64, f64_final, it64) = climb::<f64>(dh, 500.0);
+    let (e32, f32_final, it32) = climb::<f32>(dh, 500.0);
+    println!(
+        "climb 12.19 m: max |h - h_c(1-e^-t/100)| (t>=60 s) f64 {e64:.3} m, f32 {e32:.3} m; \
+         |h(500) - h_c| f64 {f64_final:.4} m, f32 {f32_final:.4} m; max Newton it f64 {it64}, f32 {it32}"
+    );
+    assert!(e64 < 0.05 * dh && e32 < 0.05 * dh);
+    assert!(f64_final < 0.02 * dh && f32_final < 0.02 * dh);
+    assert!(it64 <= 3 && it32 <= 4);
+}
+
+/// Circle R centred at (R, 0) from the origin flying +Y, altitude held at 0.
+/// Returns (max |ΔR| and max |h| over the last 100 s, final φ, final ΔT, final wrap(χ + ψ)).
+fn circle<T: Real>(r: f64, t_end: f64) -> (f64, f64, f64, f64, f64) {
+    let plant = seed_aircraft::<f64, NS>(45.35, 0.0).unwrap();
+    let ctrl_ac = seed_aircraft::<T, NS>(c(45.35), T::zero()).unwrap();
+    let tr = trim_level_flight(&plant, V, 20);
+    let mut guid = L1Guidance::<f64, 2>::new(
+        GuidanceConfig::seed(),
+        Path::Circle(Circle::new(Vector2::new(r, 0.0), r, TurnDirection::Clockwise).unwrap()),
+    );
+    let mut ctrl = NdiController::new(NdiConfig::<T>::seed(), memory::<T>(&tr));
+    let mut s = trimmed_state(&tr);
+    let (mut dr_max, mut h_max) = (0.0f64, 0.0f64);
+    let mut last = Controls::default();
+    let steps = (t_end / DT) as usize;
+    for k in 0..steps {
+        let t = k as f64 * DT;
+        let g = guid.update(&s.position_i_m, &s.velocity_i_m_s(), 0.0);
+        if t >= t_end - 100.0 {
+            dr_max = dr_max.max(g.delta_r_m.abs());
+            h_max = h_max.max(s.position_i_m.z.abs());
+        }
+        let (gamma_c, _) = altitude_command(&guid.config, 0.0, s.position_i_m.z);
+        let out = ctrl.update(
+            &ctrl_ac,
+            &inputs::<T>(&s, g.accel_lateral_m_s2, gamma_c, g.chi_rad),
+        );
+        assert!(
+            !out.flags.contains(NdiFlags::NEWTON_NOT_CONVERGED),
+            "t={t}: {:?}",
+            out.flags
+        );
+        last = controls_f64(&out.controls);
+        s = rk4(&plant, &s, &last, DT);
+    }
+    let lag = fcs_core::ndi::wrap_pi(chi_of(&s) + s.euler.psi_rad);
+    (dr_max, h_max, s.euler.phi_rad, last.delta_thrust_n, lag)
+}
+
+#[test]
+fn circle_6096_is_captured_f64_f32() {
+    let r = 6096.0;
+    let (dr64, h64, phi64, dt64, lag64) = circle::<f64>(r, 600.0);
+    let (dr32, h32, phi32, dt32, lag32) = circle::<f32>(r, 600.0);
+    println!(
+        "circle R=6096 m, t in [500, 600] s: max|dR| f64 {dr64:.3} m f32 {dr32:.3} m; max|h| f64 {h64:.4} m f32 {h32:.4} m; \
+         phi f64 {:.4} deg f32 {:.4} deg (atan(V^2/gR) = {:.4}); dT f64 {dt64:.3} N f32 {dt32:.3} N; chi+psi f64 {lag64:.5} f32 {lag32:.5} rad",
+        phi64.to_degrees(),
+        phi32.to_degrees(),
+        (V * V / (9.80665 * r)).atan().to_degrees()
+    );
+    assert!(dr64 < 1.0 && dr32 < 1.0);
+    assert!(h64 < 0.05 && h32 < 0.05);
+    // Heading lag of Eq. 23 in a steady turn: psi_dot = -chi_dot = -V/R, so
+    // chi + psi = V / (R K_theta) = 0.02 rad (a steady sideslip of about 1.15 deg).
+    let lag = V / (r * 0.1);
+    assert!((lag64 - lag).abs() < 0.05 * lag && (lag32 - lag).abs() < 0.05 * lag);
+    // Bank: atan(V^2/(g R)) plus what the sideslip force on the dihedral panels needs; the
+    // controller's f32 and f64 results agree.
+    let phi_ss = (V * V / (9.80665 * r)).atan();
+    assert!(phi64 > phi_ss && phi64 < 2.0 * phi_ss && (phi64 - phi32).abs() < 1e-3 * phi64);
+    assert!(dt64.abs() > 1e-3 && (dt64 - dt32).abs() < 0.05 * dt64.abs());
+}
