@@ -447,6 +447,10 @@ pub enum GuidanceStatus {
     /// 60° ahead on the circle, well damped; `l1_used_m` says so). On the path the demand is
     /// still exactly `V^2/R`; whether the airframe can fly it is for the inner loops to decide.
     CircleBelowMinimumRadius,
+    /// Circles through [`L1Guidance`] only: the vehicle made a net full orbit against the
+    /// commanded sense (the saturated law's wrong-way limit cycle); a maximum-rate turn away
+    /// from the centre is commanded until it heads the commanded way ([`WrongWayMonitor`]).
+    WrongWayEscape,
     /// Ground speed below `min_ground_speed_m_s`: `chi`/`eta` undefined, lateral demand 0.
     /// Geometry (reference point, cross-track, ΔR) and `gamma_c` are still valid.
     LowGroundSpeed,
@@ -547,23 +551,41 @@ impl<T: Real> GuidanceOutput<T> {
     }
 }
 
-/// Stateful guidance: configuration plus path (the polyline keeps its active leg).
+/// Stateful guidance: configuration plus path (the polyline keeps its active leg) plus, for
+/// circles, the wrong-way orbit monitor ([`WrongWayMonitor`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct L1Guidance<T: Real, const N: usize> {
     /// Laws' parameters.
     pub config: GuidanceConfig<T>,
-    /// Commanded ground path.
+    /// Commanded ground path. Prefer [`L1Guidance::set_path`] to change it (resets the monitor).
     pub path: Path<T, N>,
+    monitor: WrongWayMonitor<T>,
 }
 
 impl<T: Real, const N: usize> L1Guidance<T, N> {
     /// Bundle a configuration and a path.
     pub fn new(config: GuidanceConfig<T>, path: Path<T, N>) -> Self {
-        Self { config, path }
+        Self {
+            config,
+            path,
+            monitor: WrongWayMonitor::default(),
+        }
+    }
+
+    /// Replace the path (a new mission) and reset the circle monitor.
+    pub fn set_path(&mut self, path: Path<T, N>) {
+        self.path = path;
+        self.monitor = WrongWayMonitor::default();
+    }
+
+    /// The circle monitor's state (diagnostics).
+    pub fn monitor(&self) -> &WrongWayMonitor<T> {
+        &self.monitor
     }
 
     /// One guidance step for a vehicle at `position_i_m` (X, Y, h = Z in m) with inertial (ground)
-    /// velocity `velocity_i_m_s` (only X, Y used), commanded altitude `h_c_m`.
+    /// velocity `velocity_i_m_s` (only X, Y used), commanded altitude `h_c_m`. Circles go through
+    /// [`guide_circle`] and then the [`WrongWayMonitor`].
     pub fn update(
         &mut self,
         position_i_m: &Vector3<T>,
@@ -572,9 +594,100 @@ impl<T: Real, const N: usize> L1Guidance<T, N> {
     ) -> GuidanceOutput<T> {
         match &mut self.path {
             Path::Line(l) => guide_line(&self.config, l, position_i_m, velocity_i_m_s, h_c_m),
-            Path::Circle(c) => guide_circle(&self.config, c, position_i_m, velocity_i_m_s, h_c_m),
+            Path::Circle(c) => {
+                let out = guide_circle(&self.config, c, position_i_m, velocity_i_m_s, h_c_m);
+                self.monitor.apply(c, position_i_m, velocity_i_m_s, out)
+            }
             Path::Polyline(p) => p.guide(&self.config, position_i_m, velocity_i_m_s, h_c_m),
         }
+    }
+}
+
+/// Detects and breaks the wrong-way limit cycle of the saturated L1 law on circles.
+///
+/// Inside a circle with `R` up to about `1.1 L1` (and, intermittently saturated, down to `L1/2`),
+/// a vehicle flying against the commanded sense can circle forever: the reference point stays
+/// behind it, `eta` clamps to ±90° toward the centre side, and the maximum demand `2V^2/L1` keeps
+/// it on a wrong-way orbit (see `docs/theory/controller-guidance.md` §8). The monitor accumulates
+/// the vehicle's bearing around the centre, signed positive in the commanded sense, as a deficit
+/// `w = min(0, w + Δθ)`. When the vehicle has made a net full orbit the wrong way (`w < -2π`)
+/// it commands a maximum-rate turn away from the centre (`±2V^2/L1_used`, status
+/// [`GuidanceStatus::WrongWayEscape`]) until the ground velocity has a positive component along
+/// the commanded tangent; then the normal law resumes and `w` restarts from 0. A vehicle flying
+/// the commanded sense never accumulates a deficit, so the monitor never acts on it. Not applied
+/// on invalid input, at low ground speed, or within `R sqrt(eps)` of the centre.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct WrongWayMonitor<T: Real> {
+    prev_bearing_rad: Option<T>,
+    deficit_rad: T,
+    escaping: bool,
+}
+
+impl<T: Real> WrongWayMonitor<T> {
+    /// Accumulated wrong-way bearing (rad, `<= 0`).
+    pub fn deficit_rad(&self) -> T {
+        self.deficit_rad
+    }
+
+    /// True while the escape turn is commanded.
+    pub fn escaping(&self) -> bool {
+        self.escaping
+    }
+
+    /// Update with the vehicle state and possibly override the circle guidance output.
+    fn apply(
+        &mut self,
+        circle: &Circle<T>,
+        position_i_m: &Vector3<T>,
+        velocity_i_m_s: &Vector3<T>,
+        mut out: GuidanceOutput<T>,
+    ) -> GuidanceOutput<T> {
+        if out.status.is_error() {
+            return out;
+        }
+        let rel = horizontal(position_i_m) - circle.centre_i_m;
+        let dist = rel.norm();
+        if dist <= circle.radius_m * T::default_epsilon().sqrt() {
+            self.prev_bearing_rad = None;
+            return out;
+        }
+        let e = rel / dist;
+        let bearing = e.y.atan2(e.x);
+        let sense = match circle.turn {
+            TurnDirection::CounterClockwise => T::one(),
+            TurnDirection::Clockwise => -T::one(),
+        };
+        if let Some(prev) = self.prev_bearing_rad {
+            let d = bearing - prev;
+            let d = d.sin().atan2(d.cos());
+            let w = self.deficit_rad + sense * d;
+            self.deficit_rad = if w < T::zero() { w } else { T::zero() };
+        }
+        self.prev_bearing_rad = Some(bearing);
+        if out.status == GuidanceStatus::LowGroundSpeed {
+            return out;
+        }
+        if self.deficit_rad < -T::two_pi() {
+            self.escaping = true;
+        }
+        let v = horizontal(velocity_i_m_s);
+        let t_cmd = Vector2::new(-e.y, e.x) * sense;
+        if self.escaping && v.dot(&t_cmd) > T::zero() {
+            self.escaping = false;
+            self.deficit_rad = T::zero();
+        }
+        if self.escaping {
+            let vg = out.ground_speed_m_s;
+            let n = right_normal(&(v / vg));
+            let outward = if e.dot(&n) >= T::zero() {
+                T::one()
+            } else {
+                -T::one()
+            };
+            out.accel_lateral_m_s2 = outward * T::cast_f64(2.0) * vg * vg / out.l1_used_m;
+            out.status = GuidanceStatus::WrongWayEscape;
+        }
+        out
     }
 }
 

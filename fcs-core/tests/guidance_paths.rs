@@ -5,7 +5,7 @@
 use fcs_core::Real;
 use fcs_core::guidance::{
     Circle, GuidanceConfig, GuidanceOutput, GuidanceStatus, L1Guidance, Line, Path, Polyline,
-    TurnDirection,
+    TurnDirection, guide_circle,
 };
 use nalgebra::{Vector2, Vector3};
 
@@ -27,23 +27,43 @@ struct State {
     chi: f64,
 }
 
-fn eval<T: Real, const N: usize>(g: &mut L1Guidance<T, N>, s: &State) -> GuidanceOutput<T> {
+/// Anything that turns a horizontal state into a guidance output (stateful or not).
+trait Guide<T: Real> {
+    fn guide(&mut self, p: &Vector3<T>, v: &Vector3<T>) -> GuidanceOutput<T>;
+}
+
+impl<T: Real, const N: usize> Guide<T> for L1Guidance<T, N> {
+    fn guide(&mut self, p: &Vector3<T>, v: &Vector3<T>) -> GuidanceOutput<T> {
+        self.update(p, v, T::zero())
+    }
+}
+
+/// The stateless circle law without the wrong-way monitor.
+struct StatelessCircle<T: Real>(GuidanceConfig<T>, Circle<T>);
+
+impl<T: Real> Guide<T> for StatelessCircle<T> {
+    fn guide(&mut self, p: &Vector3<T>, v: &Vector3<T>) -> GuidanceOutput<T> {
+        guide_circle(&self.0, &self.1, p, v, T::zero())
+    }
+}
+
+fn eval<T: Real, G: Guide<T>>(g: &mut G, s: &State) -> GuidanceOutput<T> {
     let p = Vector3::new(T::cast_f64(s.x), T::cast_f64(s.y), T::zero());
     let v = Vector3::new(
         T::cast_f64(V * s.chi.sin()),
         T::cast_f64(V * s.chi.cos()),
         T::zero(),
     );
-    g.update(&p, &v, T::zero())
+    g.guide(&p, &v)
 }
 
-fn deriv<T: Real, const N: usize>(g: &mut L1Guidance<T, N>, s: &State) -> [f64; 3] {
+fn deriv<T: Real, G: Guide<T>>(g: &mut G, s: &State) -> [f64; 3] {
     let a = eval(g, s).accel_lateral_m_s2.as_f64();
     [V * s.chi.sin(), V * s.chi.cos(), a / V]
 }
 
 /// RK4 step of the kinematic model with the guidance law evaluated at every stage.
-fn step<T: Real, const N: usize>(g: &mut L1Guidance<T, N>, s: &State, dt: f64) -> State {
+fn step<T: Real, G: Guide<T>>(g: &mut G, s: &State, dt: f64) -> State {
     let add = |s: &State, k: &[f64; 3], h: f64| State {
         x: s.x + h * k[0],
         y: s.y + h * k[1],
@@ -62,8 +82,8 @@ fn step<T: Real, const N: usize>(g: &mut L1Guidance<T, N>, s: &State, dt: f64) -
 
 /// Simulate for `steps` steps of `dt`, calling `rec(t, state, output)` before every step and at
 /// the end.
-fn simulate<T: Real, const N: usize>(
-    g: &mut L1Guidance<T, N>,
+fn simulate<T: Real, G: Guide<T>>(
+    g: &mut G,
     s0: State,
     dt: f64,
     steps: usize,
@@ -299,6 +319,7 @@ fn circle_capture_converges_from_outside_and_inside() {
             8000,
             |t, _, out| {
                 saw_fallback |= out.status == GuidanceStatus::NoReferencePointBeyondL1;
+                assert_ne!(out.status, GuidanceStatus::WrongWayEscape, "{label}");
                 if t > 3000.0 {
                     max_late = max_late.max(out.delta_r_m.abs());
                 }
@@ -664,4 +685,116 @@ fn paths_from_hal_path_spec() {
     assert!(Path::<f64, 4>::from_spec(&spec).is_err());
     let spec = PathSpec::line([5.0, 5.0], [5.0, 5.0]);
     assert!(Path::<f64, 4>::from_spec(&spec).is_err());
+}
+
+/// The saturated law's wrong-way limit cycle (docs §8) and the monitor that breaks it: inside a
+/// clockwise circle of R = 1000 m (< 1.1 L1), flying counter-clockwise. Without the monitor the
+/// vehicle orbits at radius ~L1/2 the wrong way forever (|ΔR| ≈ 500 m); through `L1Guidance`
+/// it escapes after one wrong-way orbit and captures the circle.
+#[test]
+fn wrong_way_orbit_inside_small_circle_is_detected_and_broken() {
+    let r = 1000.0;
+    let s0 = State {
+        x: 500.0,
+        y: 0.0,
+        chi: 0.0,
+    };
+    let circle = Circle::new(Vector2::new(0.0, 0.0), r, TurnDirection::Clockwise).expect("c");
+    let mut plain = StatelessCircle(config::<f64>(), circle);
+    let mut late_plain = (f64::MAX, 0.0_f64);
+    simulate(&mut plain, s0, 1.0, 6000, |t, s, out| {
+        if t > 5000.0 {
+            let d = (s.x * s.x + s.y * s.y).sqrt();
+            late_plain = (late_plain.0.min(d), late_plain.1.max(d));
+            // Stuck in a maximum-rate turn (radius L1/2) with the reference point behind.
+            assert!(out.eta_saturated);
+            assert!((out.accel_lateral_m_s2.abs() - 2.0 * V * V / L1).abs() < 1e-12);
+        }
+    });
+    println!(
+        "stateless law: distance from centre in [{:.2}, {:.2}] after 5000 s (R = {r})",
+        late_plain.0, late_plain.1
+    );
+    assert!(late_plain.1 < r - 250.0);
+    for (x0, chi0, turn) in [
+        (500.0, 0.0, TurnDirection::Clockwise),
+        (-500.0, 0.0, TurnDirection::CounterClockwise),
+        (300.0, 0.0, TurnDirection::Clockwise),
+    ] {
+        let mut g = circle_guidance::<f64>(0.0, 0.0, r, turn);
+        let mut escape_steps = 0;
+        let mut first_escape = None;
+        let mut late: f64 = 0.0;
+        simulate(
+            &mut g,
+            State {
+                x: x0,
+                y: 0.0,
+                chi: chi0,
+            },
+            1.0,
+            6000,
+            |t, _, out| {
+                if out.status == GuidanceStatus::WrongWayEscape {
+                    escape_steps += 1;
+                    first_escape.get_or_insert(t);
+                }
+                if t > 5000.0 {
+                    late = late.max(out.delta_r_m.abs());
+                }
+            },
+        );
+        println!(
+            "monitor, start x={x0} {turn:?}: escape from t={first_escape:?} for {escape_steps} s; late |dR| {late:.2e}"
+        );
+        assert!(escape_steps > 0 && escape_steps < 300);
+        assert!(late < 1e-3);
+        assert!(!g.monitor().escaping());
+    }
+}
+
+/// Sweep: circles from just above L1/2 to 2.5 L1, starts inside and outside, four headings, both
+/// senses. With the monitor every run captures the circle (|ΔR| < 1e-3 m over the last 1000 s
+/// of 6000 s); the escape turn never fires on circles of R >= 1.5 L1.
+#[test]
+fn circle_capture_sweep_with_monitor() {
+    let mut escapes = 0;
+    let mut runs = 0;
+    for &r in &[650.0, 800.0, 1000.0, 1300.0, 3048.0] {
+        for &frac in &[0.1, 0.5, 0.9, 1.5] {
+            for &chi in &[
+                0.0,
+                std::f64::consts::FRAC_PI_2,
+                std::f64::consts::PI,
+                -std::f64::consts::FRAC_PI_2,
+            ] {
+                for turn in [TurnDirection::Clockwise, TurnDirection::CounterClockwise] {
+                    let mut g = circle_guidance::<f64>(0.0, 0.0, r, turn);
+                    let mut late: f64 = 0.0;
+                    let mut escaped = false;
+                    let s0 = State {
+                        x: frac * r,
+                        y: 0.0,
+                        chi,
+                    };
+                    simulate(&mut g, s0, 2.0, 3000, |t, _, out| {
+                        escaped |= out.status == GuidanceStatus::WrongWayEscape;
+                        if t > 5000.0 {
+                            late = late.max(out.delta_r_m.abs());
+                        }
+                    });
+                    runs += 1;
+                    escapes += usize::from(escaped);
+                    assert!(
+                        late < 1e-3,
+                        "R={r} frac={frac} chi={chi} {turn:?}: late |dR| {late}"
+                    );
+                    if r >= 1.5 * L1 {
+                        assert!(!escaped, "R={r}: escape fired");
+                    }
+                }
+            }
+        }
+    }
+    println!("{runs} runs all captured; escape turn used in {escapes}");
 }
