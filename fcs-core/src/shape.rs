@@ -13,10 +13,11 @@
 //!
 //! integrated from s = 0 outward on BOTH halves (rightward in +s; leftward the same equations in
 //! −s). Method (see `docs/theory/controller-shape.md`):
-//! - Breakpoints: nodes, valid sensor stations and kinks. Between breakpoints K(s) is linear (the
-//!   measured curvature is interpolated linearly between valid stations; k is constant per
-//!   straight segment), so the interval is split into `substeps` equal sub-steps with K frozen at
-//!   the sub-step midpoint and the EXACT solution for constant K is used per sub-step:
+//! - Breakpoints: nodes, valid sensor stations and kinks. Between breakpoints K(s) is smooth (the
+//!   measured curvature is interpolated linearly — or by cubic Hermite, [`Interpolation`] —
+//!   between valid stations; k is constant per straight segment), so the interval is split into
+//!   `substeps` equal sub-steps with K frozen at the sub-step midpoint and the EXACT solution for
+//!   constant K is used per sub-step:
 //!   C ← exp(−K~ h) C, r ← r + C^T h J(K h) e1 (J = SO(3) left Jacobian). Constant K is therefore
 //!   reproduced exactly (a circular arc or helix to round-off); a varying K gives a second-order
 //!   (midpoint/Magnus) error in the sub-step length.
@@ -126,6 +127,18 @@ pub enum Extrapolation {
     Hold,
 }
 
+/// How the measured curvature is interpolated between valid stations.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Interpolation {
+    /// Piecewise linear (default): exact for a linear field, O(h²) otherwise.
+    #[default]
+    Linear,
+    /// Piecewise cubic Hermite with slopes from the quadratic through each station and its two
+    /// neighbours (one-sided at the outermost stations): reproduces any quadratic field exactly,
+    /// O(h³) otherwise (may overshoot slightly on sharp features).
+    CubicHermite,
+}
+
 /// Why a [`WingGeometry`] was rejected.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum GeometryError {
@@ -157,6 +170,8 @@ pub struct WingGeometry<T, const NS: usize, const NN: usize> {
     pub station_arc_length_m: [T; NS],
     /// Curvature beyond the outermost valid station.
     pub extrapolation: Extrapolation,
+    /// Curvature between valid stations (`new` sets [`Interpolation::Linear`]).
+    pub interpolation: Interpolation,
     /// Sub-steps per breakpoint interval (1..=`MAX_SUBSTEPS`).
     pub substeps: usize,
     /// Time constant τ of the deformation-rate low-pass (s); 0 = raw differences.
@@ -234,6 +249,7 @@ impl<T: Real, const NS: usize, const NN: usize> WingGeometry<T, NS, NN> {
             node_arc_length_m,
             station_arc_length_m,
             extrapolation,
+            interpolation: Interpolation::Linear,
             substeps,
             rate_filter_time_constant_s,
         })
@@ -265,9 +281,23 @@ pub struct CurvatureProfile<T, const NS: usize> {
     count: usize,
     s_m: [T; NS],
     kappa_b_per_m: [Vector3<T>; NS],
+    slope_b_per_m2: [Vector3<T>; NS],
     extrapolation: Extrapolation,
+    interpolation: Interpolation,
     tip_right_m: T,
     tip_left_m: T,
+}
+
+/// Derivative at `x` of the quadratic through (x0, y0), (x1, y1), (x2, y2) (distinct abscissae).
+fn quadratic_slope<T: Real>(
+    x: T,
+    (x0, x1, x2): (T, T, T),
+    (y0, y1, y2): (Vector3<T>, Vector3<T>, Vector3<T>),
+) -> Vector3<T> {
+    let two = T::cast_f64(2.0);
+    y0 * ((two * x - x1 - x2) / ((x0 - x1) * (x0 - x2)))
+        + y1 * ((two * x - x0 - x2) / ((x1 - x0) * (x1 - x2)))
+        + y2 * ((two * x - x0 - x1) / ((x2 - x0) * (x2 - x1)))
 }
 
 impl<T: Real, const NS: usize> Default for CurvatureProfile<T, NS> {
@@ -276,7 +306,9 @@ impl<T: Real, const NS: usize> Default for CurvatureProfile<T, NS> {
             count: 0,
             s_m: [T::zero(); NS],
             kappa_b_per_m: [Vector3::zeros(); NS],
+            slope_b_per_m2: [Vector3::zeros(); NS],
             extrapolation: Extrapolation::TaperToTip,
+            interpolation: Interpolation::Linear,
             tip_right_m: T::one(),
             tip_left_m: -T::one(),
         }
@@ -314,7 +346,39 @@ impl<T: Real, const NS: usize> CurvatureProfile<T, NS> {
             }
         }
         self.count = n;
+        self.interpolation = geometry.interpolation;
+        if self.interpolation == Interpolation::CubicHermite {
+            self.compute_slopes();
+        }
         n
+    }
+
+    /// Station slopes for the cubic Hermite interpolation (zero with fewer than two stations,
+    /// the secant with two).
+    fn compute_slopes(&mut self) {
+        let n = self.count;
+        let mut slopes = [Vector3::zeros(); NS];
+        let pt = |i: usize| -> Option<(T, Vector3<T>)> {
+            Some((*self.s_m.get(i)?, *self.kappa_b_per_m.get(i)?))
+        };
+        for (j, m) in slopes.iter_mut().enumerate().take(n) {
+            // Stencil: j−1, j, j+1 inside; one-sided at the ends.
+            let first = if j == 0 {
+                0
+            } else if j + 1 >= n {
+                n.saturating_sub(3)
+            } else {
+                j - 1
+            };
+            *m = match (pt(first), pt(first + 1), pt(first + 2), pt(j)) {
+                (Some((x0, y0)), Some((x1, y1)), Some((x2, y2)), Some((x, _))) if n >= 3 => {
+                    quadratic_slope(x, (x0, x1, x2), (y0, y1, y2))
+                }
+                (Some((x0, y0)), Some((x1, y1)), _, _) if n == 2 => (y1 - y0) / (x1 - x0),
+                _ => Vector3::zeros(),
+            };
+        }
+        self.slope_b_per_m2 = slopes;
     }
 
     /// Number of valid stations.
@@ -337,12 +401,29 @@ impl<T: Real, const NS: usize> CurvatureProfile<T, NS> {
         if s >= s_last {
             return self.extrapolate(s, s_last, k_last, self.tip_right_m);
         }
-        for (sw, kw) in s_list.windows(2).zip(k_list.windows(2)) {
-            if let ([sa, sb], [ka, kb]) = (sw, kw)
+        let m_list = self.slope_b_per_m2.get(..self.count).unwrap_or(&[]);
+        for ((sw, kw), mw) in s_list
+            .windows(2)
+            .zip(k_list.windows(2))
+            .zip(m_list.windows(2))
+        {
+            if let ([sa, sb], [ka, kb], [ma, mb]) = (sw, kw, mw)
                 && s <= *sb
             {
-                let w = (s - *sa) / (*sb - *sa);
-                return ka + (kb - ka) * w;
+                let h = *sb - *sa;
+                let t = (s - *sa) / h;
+                return match self.interpolation {
+                    Interpolation::Linear => ka + (kb - ka) * t,
+                    Interpolation::CubicHermite => {
+                        let (one, two, three) = (T::one(), T::cast_f64(2.0), T::cast_f64(3.0));
+                        let t2 = t * t;
+                        let t3 = t2 * t;
+                        ka * (two * t3 - three * t2 + one)
+                            + ma * ((t3 - two * t2 + t) * h)
+                            + kb * (three * t2 - two * t3)
+                            + mb * ((t3 - t2) * h)
+                    }
+                };
             }
         }
         k_last
@@ -379,15 +460,15 @@ impl Side {
     }
 }
 
-/// Integrate C' = −K~C, r' = C^T e1 over [s_a, s_b] (signed, either direction) with K linear
-/// between `k_a` at s_a and `k_b` at s_b, using `n` exact-exponential sub-steps.
+/// Integrate C' = −K~C, r' = C^T e1 over [s_a, s_b] (signed, either direction) with the
+/// curvature `k_at(s)`, using `n` exact-exponential sub-steps with K frozen at each sub-step's
+/// midpoint.
 fn integrate_interval<T: Real>(
     c: &mut Matrix3<T>,
     r: &mut Vector3<T>,
     s_a: T,
     s_b: T,
-    k_a: &Vector3<T>,
-    k_b: &Vector3<T>,
+    k_at: impl Fn(T) -> Vector3<T>,
     n: usize,
 ) {
     let n = n.clamp(1, MAX_SUBSTEPS);
@@ -397,8 +478,7 @@ fn integrate_interval<T: Real>(
         return;
     }
     for i in 0..n {
-        let w = (T::cast_f64(i as f64) + T::cast_f64(0.5)) / nf;
-        let k = k_a + (k_b - k_a) * w;
+        let k = k_at(s_a + h * (T::cast_f64(i as f64) + T::cast_f64(0.5)));
         let phi = k * h;
         *r += c.transpose() * (left_jacobian_so3(&phi) * Vector3::new(h, T::zero(), T::zero()));
         *c = exp_so3(&(-phi)) * *c;
@@ -494,17 +574,20 @@ fn half_pass<T: Real, const NS: usize, const NN: usize>(
             }
             if target > u {
                 let k0 = half.k0(kink_i);
-                let k_a = k0 + profile.at(u * sigma);
-                let k_b = k0 + profile.at(target * sigma);
-                integrate_interval(
-                    &mut c,
-                    &mut r,
-                    u * sigma,
-                    target * sigma,
-                    &k_a,
-                    &k_b,
-                    geometry.substeps,
-                );
+                let (s_a, s_b) = (u * sigma, target * sigma);
+                match profile.interpolation {
+                    Interpolation::Linear => {
+                        // K is linear on the interval: interpolate its end values.
+                        let k_a = k0 + profile.at(s_a);
+                        let k_b = k0 + profile.at(s_b);
+                        let k_at = |s: T| k_a + (k_b - k_a) * ((s - s_a) / (s_b - s_a));
+                        integrate_interval(&mut c, &mut r, s_a, s_b, k_at, geometry.substeps);
+                    }
+                    Interpolation::CubicHermite => {
+                        let k_at = |s: T| k0 + profile.at(s);
+                        integrate_interval(&mut c, &mut r, s_a, s_b, k_at, geometry.substeps);
+                    }
+                }
                 u = target;
             }
             if let Some(us) = next_station

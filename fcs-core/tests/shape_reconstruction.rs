@@ -399,3 +399,80 @@ fn hal_strain_array_mapping_and_hold_on_loss() {
     assert!(st.no_valid_stations);
     assert_eq!(est.shape, good);
 }
+
+#[test]
+fn cubic_hermite_interpolation_is_exact_for_quadratics_and_beats_linear() {
+    let s_st = stations::<f64>();
+    let field = |s: f64| {
+        Vector3::new(
+            0.001 + 2e-5 * s,
+            -0.03 + 1e-4 * s + 2e-5 * s * s,
+            3e-6 * s * s,
+        )
+    };
+    let kappa: [Vector3<f64>; NS] = core::array::from_fn(|j| field(s_st[j]));
+    let mut g = geometry::<f64>(10.0, Extrapolation::TaperToTip, 4);
+    g.interpolation = Interpolation::CubicHermite;
+    let mut est = ShapeEstimator::new(g);
+    est.update(&kappa, &[true; NS], 0.01);
+    let mut lin = ShapeEstimator::new(geometry::<f64>(10.0, Extrapolation::TaperToTip, 4));
+    lin.update(&kappa, &[true; NS], 0.01);
+    let (mut e_cub, mut e_lin) = (0.0_f64, 0.0_f64);
+    for i in 0..=400 {
+        let s = s_st[0] + (s_st[NS - 1] - s_st[0]) * f64::from(i) / 400.0;
+        e_cub = e_cub.max((est.profile().at(s) - field(s)).norm());
+        e_lin = e_lin.max((lin.profile().at(s) - field(s)).norm());
+    }
+    println!("quadratic field: interpolation error cubic {e_cub:.2e}, linear {e_lin:.2e} 1/m");
+    assert!(e_cub < 1e-15, "{e_cub}");
+    assert!(e_lin > 1e-5);
+    // With a station missing, the cubic still bridges exactly (quadratic through valid ones).
+    let mut valid = [true; NS];
+    valid[9] = false;
+    est.update(&kappa, &valid, 0.01);
+    assert!((est.profile().at(s_st[9]) - field(s_st[9])).norm() < 1e-15);
+
+    // Smooth loaded-wing-like field, zero at the tips: κ2 = −0.04 (1 − (s/a)²)², twist ∝
+    // (1 − (s/a)²). Reference: RK4 on the analytic field (independent of the station sampling).
+    // (A field with a slope break at the root — the moment under a centre payload — is not
+    // resolved by either interpolation without a station at s = 0: linear gave 10 cm at 24 m for
+    // (1 − |s|/a)², cubic 5 cm. Put a station at the root.)
+    let a = HALF;
+    let truth = |s: f64| {
+        let q = 1.0 - (s / a).powi(2);
+        Vector3::new(0.003 * q, -0.04 * q * q, 0.0)
+    };
+    let kappa: [Vector3<f64>; NS] = core::array::from_fn(|j| truth(s_st[j]));
+    let steps = 40_000;
+    let h = KINK / steps as f64;
+    let mut c = Matrix3::identity();
+    let mut r = Vector3::zeros();
+    for i in 0..steps {
+        let s = h * i as f64;
+        let f = |s: f64, c: &Matrix3<f64>| (-skew(&truth(s)) * c, c.transpose() * Vector3::x());
+        let (k1c, k1r) = f(s, &c);
+        let (k2c, k2r) = f(s + h / 2.0, &(c + k1c * (h / 2.0)));
+        let (k3c, k3r) = f(s + h / 2.0, &(c + k2c * (h / 2.0)));
+        let (k4c, k4r) = f(s + h, &(c + k3c * h));
+        c += (k1c + k2c * 2.0 + k3c * 2.0 + k4c) * (h / 6.0);
+        r += (k1r + k2r * 2.0 + k3r * 2.0 + k4r) * (h / 6.0);
+    }
+    let mut errs = [0.0; 2];
+    for (e, interp) in errs
+        .iter_mut()
+        .zip([Interpolation::Linear, Interpolation::CubicHermite])
+    {
+        let mut g = geometry::<f64>(10.0, Extrapolation::TaperToTip, 16);
+        g.interpolation = interp;
+        let mut est = ShapeEstimator::new(g);
+        est.update(&kappa, &[true; NS], 0.01);
+        *e = (est.shape.position_r_m[20] - r).norm();
+    }
+    println!(
+        "loaded wing, position error at the kink (24.4 m) from 16 stations: linear {:.3e} m, cubic {:.3e} m",
+        errs[0], errs[1]
+    );
+    // Measured: linear 4.7 cm, cubic 0.9 mm.
+    assert!(errs[1] < 0.05 * errs[0], "{errs:?}");
+    assert!(errs[1] < 2e-3, "{errs:?}");
+}

@@ -31,11 +31,15 @@ fn finite_mat(m: &Matrix3<f64>) -> bool {
     m.iter().all(|x| x.is_finite())
 }
 
-fn estimator() -> FlexibleStateEstimator<f64, NS, NN, NN> {
+fn estimator(cubic: bool) -> FlexibleStateEstimator<f64, NS, NN, NN> {
     let half = HalfWing::straight_with_kinks(20.0, &[(12.0, 0.17)]);
     let nodes: [f64; NN] = core::array::from_fn(|i| -20.0 + 5.0 * i as f64);
     let st: [f64; NS] = [-17.0, -9.0, -2.0, 2.0, 9.0, 17.0];
-    let g = WingGeometry::new(half, half, nodes, st, Extrapolation::TaperToTip, 2, 0.1).unwrap();
+    let mut g =
+        WingGeometry::new(half, half, nodes, st, Extrapolation::TaperToTip, 2, 0.1).unwrap();
+    if cubic {
+        g.interpolation = Interpolation::CubicHermite;
+    }
     let mut m = MassModel::default();
     m.add_beam(&nodes, 8.9, [4.1, 0.7, 3.4]).unwrap();
     FlexibleStateEstimator::new(ShapeEstimator::new(g), m, RotaryInertia::Include).unwrap()
@@ -72,8 +76,9 @@ proptest! {
         v in vec3(),
         w in vec3(),
         frames in 1usize..4,
+        cubic in any::<bool>(),
     ) {
-        let mut est = estimator();
+        let mut est = estimator(cubic);
         let root = RootMotion {
             position_i_m: Vector3::new(1.0, 2.0, 3.0),
             velocity_i_m_s: v,
