@@ -1,0 +1,6 @@
+//! # sil-runner — software-in-the-loop orchestration
+//!
+//! Scenario files, run orchestration (lockstep, realtime, inprocess), recording, summaries and
+//! plots. The binary `sil-runner` is the command-line front end.
+
+pub mod scenario;
