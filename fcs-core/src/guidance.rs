@@ -29,6 +29,10 @@
 //!   [`GuidanceStatus::CircleBelowMinimumRadius`] (a "far point" fallback there would leave an
 //!   undamped radial oscillation about radius `L1/2`).
 //!
+//! Inside small circles (`R ≲ 1.1 L1`) the saturated law has a wrong-way limit cycle; the
+//! stateful [`L1Guidance`] detects a net full wrong-way orbit with its [`WrongWayMonitor`] and
+//! breaks it ([`GuidanceStatus::WrongWayEscape`]); the stateless [`guide_circle`] does not.
+//!
 //! Both fallback aim points coincide with the (double) intersection point at the boundary of
 //! their region, so the demand is continuous when the reference point appears or disappears. In
 //! every case `eta` is saturated to `±90°` inside `sin` (`sin` of a larger angle would *reduce*

@@ -269,3 +269,50 @@ fn degenerate_geometry() {
         assert!((out.delta_r_m + r).abs() < 1e-12);
     }
 }
+
+/// f32 far from the origin (100 km): the LOS is built in relative coordinates, so the demand
+/// agrees with f64 to ~2e-6 of its maximum although f32 resolves positions only to ~8 mm there.
+#[test]
+fn f32_precision_far_from_origin() {
+    let off = 1.0e5;
+    let mut worst: f64 = 0.0;
+    for k in 0..50 {
+        let (x, y, chi) = (
+            off + 300.0 * (k as f64 * 0.37).sin(),
+            off + 97.0 * k as f64,
+            0.1 * k as f64,
+        );
+        let mk = |t: f64| (t.sin() * 12.19, t.cos() * 12.19);
+        let (vx, vy) = mk(chi);
+        let l64 = Line::through_points(
+            Vector2::new(off, off),
+            Vector2::new(off + 1000.0, off + 5000.0),
+        )
+        .expect("l");
+        let o64 = fcs_core::guidance::guide_line(
+            &GuidanceConfig::<f64>::seed(),
+            &l64,
+            &Vector3::new(x, y, 0.0),
+            &Vector3::new(vx, vy, 0.0),
+            0.0,
+        );
+        let l32 = Line::through_points(
+            Vector2::new(off as f32, off as f32),
+            Vector2::new((off + 1000.0) as f32, (off + 5000.0) as f32),
+        )
+        .expect("l");
+        let o32 = fcs_core::guidance::guide_line(
+            &GuidanceConfig::<f32>::seed(),
+            &l32,
+            &Vector3::new(x as f32, y as f32, 0.0),
+            &Vector3::new(vx as f32, vy as f32, 0.0),
+            0.0,
+        );
+        let amax = 2.0 * 12.19 * 12.19 / 1219.0;
+        worst =
+            worst.max((f64::from(o32.accel_lateral_m_s2) - o64.accel_lateral_m_s2).abs() / amax);
+        assert_eq!(o32.status, o64.status);
+    }
+    println!("f32 vs f64 at 100 km: max |Δa| / a_max = {worst:.2e}");
+    assert!(worst < 2e-5, "{worst}");
+}
