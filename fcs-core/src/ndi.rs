@@ -742,3 +742,86 @@ pub fn inputs_from_state<T: Real>(
         omega_ma_rad_s: state.omega_ma_rad_s,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::seed::seed_aircraft;
+
+    #[test]
+    fn heading_error_is_wrapped_and_eq18_maps_pitch_rate_to_omega1() {
+        let cfg = NdiConfig::<f64>::seed();
+        let e = Euler312 {
+            psi_rad: 3.1,
+            theta_rad: 0.05,
+            phi_rad: 0.0,
+        };
+        // χ + ψ = 6.2 rad is −0.0832 rad after wrapping: a small correction, not a 6.2-rad one.
+        let r = euler_rate_demands(&cfg, &e, 3.1, 0.08, 0.01);
+        let wrapped = 6.2 - 2.0 * core::f64::consts::PI;
+        assert!((r.psi_dot_rad_s + 0.1 * wrapped).abs() < 1e-12);
+        assert!((r.theta_dot_rad_s - 0.1 * 0.03).abs() < 1e-12);
+        assert!((r.phi_dot_rad_s - 0.1 * 0.01).abs() < 1e-12);
+        // With φ = 0, Eq. 18 gives Ω1 = θ̇, Ω2 = φ̇ + sin θ ψ̇, Ω3 = cos θ ψ̇.
+        let w = omega_from_euler_rates(&e, &r);
+        assert!((w.x - r.theta_dot_rad_s).abs() < 1e-15);
+        assert!((w.y - (r.phi_dot_rad_s + 0.05f64.sin() * r.psi_dot_rad_s)).abs() < 1e-15);
+        assert!((w.z - 0.05f64.cos() * r.psi_dot_rad_s).abs() < 1e-15);
+        assert!((wrap_pi(-7.0) - (-7.0 + 2.0 * core::f64::consts::PI)).abs() < 1e-12);
+        assert!(wrap_pi(1e12_f64).is_finite());
+    }
+
+    #[test]
+    fn moment_inversion_is_exact_in_off_trim_states() {
+        let ac = seed_aircraft::<f64, 24>(45.35, 0.003).unwrap();
+        let cfg = NdiConfig::seed();
+        for (k, (v, w)) in [
+            (
+                Vector3::new(0.4, 12.0, -0.9),
+                Vector3::new(0.01, -0.002, 0.001),
+            ),
+            (
+                Vector3::new(-0.5, 11.0, -0.3),
+                Vector3::new(-0.03, 0.003, -0.002),
+            ),
+            (Vector3::new(0.0, 14.0, -1.5), Vector3::new(0.0, 0.0, 0.003)),
+        ]
+        .iter()
+        .enumerate()
+        {
+            let motion = Motion {
+                velocity_ma_m_s: *v,
+                omega_ma_rad_s: *w,
+                c_ma_i: dcm_from_euler_312(0.2 * k as f64, 0.04, -0.03),
+            };
+            let wd = Vector3::new(0.002, -0.004, 0.001) * (k as f64 + 1.0);
+            let mi = moment_inversion(&ac, &cfg, &motion, 33.0, &wd, &Controls::default());
+            assert!(mi.flags.is_empty(), "{:?} {:?}", mi.flags, mi.controls);
+            // Re-evaluate Eq. 15 with the full model: the plant's Ω̇ equals the demand.
+            let loads = forces_and_moments(&ac, &motion, &mi.controls);
+            let (_, w_dot) = crate::model::accelerations(&ac, &motion, &loads).unwrap();
+            assert!(
+                (w_dot - wd).norm() < 1e-10 * wd.norm().max(1.0),
+                "{w_dot} vs {wd}"
+            );
+            assert!(mi.residual_n_m < 1e-8);
+        }
+    }
+
+    #[test]
+    fn invalid_config_holds_and_flags() {
+        let ac = seed_aircraft::<f64, 24>(45.35, 0.0).unwrap();
+        let cfg = NdiConfig {
+            k_omega_rad_s: -1.0,
+            ..NdiConfig::seed()
+        };
+        assert!(!cfg.is_valid() && NdiConfig::<f64>::seed().is_valid());
+        let mem = NdiMemory {
+            theta_c_rad: 0.05,
+            ..NdiMemory::default()
+        };
+        let out = ndi_step(&ac, &cfg, &NdiInputs::default(), &mem);
+        assert!(out.flags.contains(NdiFlags::INVALID_INPUT));
+        assert_eq!(out.theta_c_rad, 0.05);
+    }
+}

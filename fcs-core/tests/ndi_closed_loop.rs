@@ -171,7 +171,7 @@ fn pitch_step<T: Real>(u_bend: f64) -> f64 {
 #[test]
 fn pitch_step_follows_second_order_law_f64_f32() {
     let e64 = pitch_step::<f64>(0.0);
-    let e64_u = pitch_step::<f64>(-0.004);
+    let e64_u = pitch_step::<f64>(0.004);
     let e32 = pitch_step::<f32>(0.0);
     println!(
         "pitch step 0.02 rad: max |theta - ode| f64 {e64:.3e} rad (U-bent {e64_u:.3e}), f32 {e32:.3e}"
@@ -297,4 +297,50 @@ fn circle_6096_is_captured_f64_f32() {
     let phi_ss = (V * V / (9.80665 * r)).atan();
     assert!(phi64 > phi_ss && phi64 < 2.0 * phi_ss && (phi64 - phi32).abs() < 1e-3 * phi64);
     assert!(dt64.abs() > 1e-3 && (dt64 - dt32).abs() < 0.05 * dt64.abs());
+}
+
+/// Peak |ΔT|/T while capturing a circle of radius `r` from the origin (200 s), frozen shape with
+/// U-bend rate `bend` (1/m, tips up).
+fn peak_yaw_demand(r: f64, payload_kg: f64, bend: f64) -> f64 {
+    let plant = seed_aircraft::<f64, NS>(payload_kg, bend).unwrap();
+    let tr = trim_level_flight(&plant, V, 20);
+    let mut guid = L1Guidance::<f64, 2>::new(
+        GuidanceConfig::seed(),
+        Path::Circle(Circle::new(Vector2::new(r, 0.0), r, TurnDirection::Clockwise).unwrap()),
+    );
+    let mut ctrl = NdiController::new(NdiConfig::<f64>::seed(), memory::<f64>(&tr));
+    let mut s = trimmed_state(&tr);
+    let mut ratio_max = 0.0f64;
+    for _ in 0..(200.0 / DT) as usize {
+        let g = guid.update(&s.position_i_m, &s.velocity_i_m_s(), 0.0);
+        let (gamma_c, _) = altitude_command(&guid.config, 0.0, s.position_i_m.z);
+        let out = ctrl.update(
+            &plant,
+            &inputs::<f64>(&s, g.accel_lateral_m_s2, gamma_c, g.chi_rad),
+        );
+        ratio_max = ratio_max.max(out.controls.delta_thrust_n.abs() / out.controls.thrust_n);
+        s = rk4(&plant, &s, &controls_f64(&out.controls), DT);
+    }
+    ratio_max
+}
+
+#[test]
+fn yaw_control_demand_grows_with_curvature_and_bending() {
+    // Paper §IV.C.2: smaller circles need more differential thrust; the yaw channel saturates
+    // when |ΔT| reaches T/2. The frozen-shape model shows the trend, and that the U-bent wing
+    // needs much more ΔT than the flat one (measured: flat 0.08 / 0.16 at R = 6096 / 3048 m,
+    // U-bent (0.004 /m) 0.32 at 3048 m, heavy payload with 0.01 /m 0.65 at 3048 m).
+    let flat_6096 = peak_yaw_demand(6096.0, 45.35, 0.0);
+    let flat_3048 = peak_yaw_demand(3048.0, 45.35, 0.0);
+    let bent_3048 = peak_yaw_demand(3048.0, 45.35, 0.004);
+    let heavy_3048 = peak_yaw_demand(3048.0, 181.4, 0.01);
+    println!(
+        "peak |dT|/T: flat R=6096 {flat_6096:.3}, flat R=3048 {flat_3048:.3}, U 0.004 R=3048 {bent_3048:.3}, heavy U 0.01 R=3048 {heavy_3048:.3}"
+    );
+    assert!(flat_6096 > 0.01 && flat_3048 > 1.5 * flat_6096);
+    assert!(bent_3048 > 1.5 * flat_3048);
+    assert!(
+        heavy_3048 > 0.5,
+        "heavy, strongly bent wing saturates yaw at R = 3048 m"
+    );
 }

@@ -170,7 +170,7 @@ fn trim_inputs(tr: &TrimSolution<f64>) -> NdiInputs<f64> {
 
 #[test]
 fn ndi_at_trim_returns_trim_and_newton_converges_fast() {
-    let ac = seed_aircraft::<f64, 48>(45.35, -0.002).unwrap(); // mildly U-bent
+    let ac = seed_aircraft::<f64, 48>(45.35, 0.002).unwrap(); // mildly U-bent (tips up)
     let tr = trim_level_flight(&ac, V, 20);
     assert!(tr.converged);
     let cfg = NdiConfig::seed();
