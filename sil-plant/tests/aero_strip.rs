@@ -133,7 +133,7 @@ fn inflow_steady_state() {
     let mo = flight(U, 0.05);
     let lam = [0.0; 6];
     let mut rate = [1.0; 6];
-    let un = unsteady_loads(&s, &p, RHO, &mo, 0.02, &lam, &mut rate, None);
+    let un = unsteady_loads(&s, &p, RHO, &mo, 0.02, 0.0, &lam, &mut rate, None);
     let qs = quasi_steady_loads(&s, RHO, &mo, 0.02, None);
     assert!(rate.iter().all(|r| *r == 0.0));
     assert_eq!(un.force_b_n_per_m, qs.force_b_n_per_m);
@@ -141,7 +141,7 @@ fn inflow_steady_state() {
     let mut l = [0.3, -0.2, 0.1, 0.05, -0.01, 0.2];
     let dt = 0.002;
     for _ in 0..20_000 {
-        unsteady_loads(&s, &p, RHO, &mo, 0.02, &l, &mut rate, None);
+        unsteady_loads(&s, &p, RHO, &mo, 0.02, 0.0, &l, &mut rate, None);
         for i in 0..6 {
             l[i] += dt * rate[i];
         }
@@ -174,7 +174,7 @@ fn wagner_step_through_strip() {
         let mut worst: f64 = 0.0;
         for step in 0..6000 {
             let sv = step as f64 * dt * U / b;
-            let out = unsteady_loads(&s, &p, RHO, &mo, 0.0, &lam, &mut rate, None);
+            let out = unsteady_loads(&s, &p, RHO, &mo, 0.0, 0.0, &lam, &mut rate, None);
             let phi = out.force_b_n_per_m[2] / steady;
             worst = worst.max((phi - wagner_jones(sv)).abs());
             // RK4 on lambda (motion frozen).
@@ -183,7 +183,7 @@ fn wagner_step_through_strip() {
                 for i in 0..n {
                     tmp[i] = lam[i] + if stage == 0 { 0.0 } else { h * k[stage - 1][i] };
                 }
-                unsteady_loads(&s, &p, RHO, &mo, 0.0, &tmp, &mut rate, None);
+                unsteady_loads(&s, &p, RHO, &mo, 0.0, 0.0, &tmp, &mut rate, None);
                 k[stage].copy_from_slice(&rate);
             }
             for i in 0..n {
@@ -246,7 +246,7 @@ fn harmonic_pitch_plunge_matches_theodorsen() {
     for step in 0..(n_periods * steps_per_period) {
         let t = step as f64 * dt;
         if step >= (n_periods - 1) * steps_per_period {
-            let out = unsteady_loads(&s, &p, RHO, &motion(t), 0.0, &lam, &mut rate, None);
+            let out = unsteady_loads(&s, &p, RHO, &motion(t), 0.0, 0.0, &lam, &mut rate, None);
             let al = (al_hat * Complex::new((om * t).cos(), (om * t).sin())).re;
             let f = out.force_b_n_per_m;
             let lift = f[1] * al.sin() + f[2] * al.cos();
@@ -259,7 +259,7 @@ fn harmonic_pitch_plunge_matches_theodorsen() {
             for i in 0..n {
                 tmp[i] = lam[i] + if stage == 0 { 0.0 } else { h * k[stage - 1][i] };
             }
-            unsteady_loads(&s, &p, RHO, &motion(t + h), 0.0, &tmp, &mut rate, None);
+            unsteady_loads(&s, &p, RHO, &motion(t + h), 0.0, 0.0, &tmp, &mut rate, None);
             k[stage].copy_from_slice(&rate);
         }
         for i in 0..n {
@@ -415,17 +415,19 @@ fn quasi_steady_jacobian_vs_finite_differences() {
 
 #[test]
 fn unsteady_jacobian_vs_finite_differences() {
-    let s = SectionAero::wing_ph2006();
+    let mut s = SectionAero::wing_ph2006();
+    s.cl0 = 0.08; // exercises the camber term of the inflow forcing
     let n = 6;
     let p = PetersInflow::new(n);
     let mo = test_motion();
     let delta = -0.04;
+    let dr = 0.3; // flap rate, rad/s
     let lam = [0.4, -0.3, 0.2, 0.1, -0.05, 0.02];
     let mut rate = vec![0.0; n];
     let mut rp = vec![0.0; n];
     let mut rm = vec![0.0; n];
     let mut j = UnsteadyJacobian::new(n);
-    let base = unsteady_loads(&s, &p, RHO, &mo, delta, &lam, &mut rate, Some(&mut j));
+    let base = unsteady_loads(&s, &p, RHO, &mo, delta, dr, &lam, &mut rate, Some(&mut j));
     let scale = base.force_b_n_per_m.norm() + base.moment_b_n_m_per_m.norm();
     let rscale = rate.iter().fold(0.0f64, |a, r| a.max(r.abs()));
     let h = 1e-5;
@@ -446,6 +448,7 @@ fn unsteady_jacobian_vs_finite_differences() {
                 RHO,
                 &perturbed(&mo, group, c, h),
                 delta,
+                dr,
                 &lam,
                 &mut rp,
                 None,
@@ -456,6 +459,7 @@ fn unsteady_jacobian_vs_finite_differences() {
                 RHO,
                 &perturbed(&mo, group, c, -h),
                 delta,
+                dr,
                 &lam,
                 &mut rm,
                 None,
@@ -483,8 +487,8 @@ fn unsteady_jacobian_vs_finite_differences() {
         let mut lm = lam;
         lp[k] += h;
         lm[k] -= h;
-        let pl = unsteady_loads(&s, &p, RHO, &mo, delta, &lp, &mut rp, None);
-        let ml = unsteady_loads(&s, &p, RHO, &mo, delta, &lm, &mut rm, None);
+        let pl = unsteady_loads(&s, &p, RHO, &mo, delta, dr, &lp, &mut rp, None);
+        let ml = unsteady_loads(&s, &p, RHO, &mo, delta, dr, &lm, &mut rm, None);
         for r in 0..3 {
             let df = (pl.force_b_n_per_m[r] - ml.force_b_n_per_m[r]) / (2.0 * h);
             let dm = (pl.moment_b_n_m_per_m[r] - ml.moment_b_n_m_per_m[r]) / (2.0 * h);
@@ -496,16 +500,81 @@ fn unsteady_jacobian_vs_finite_differences() {
             check("dlamdot/dlam", j.d_rate_d_lambda[(i, k)], fd, rscale);
         }
     }
-    let pl = unsteady_loads(&s, &p, RHO, &mo, delta + h, &lam, &mut rp, None);
-    let ml = unsteady_loads(&s, &p, RHO, &mo, delta - h, &lam, &mut rm, None);
+    let pl = unsteady_loads(&s, &p, RHO, &mo, delta + h, dr, &lam, &mut rp, None);
+    let ml = unsteady_loads(&s, &p, RHO, &mo, delta - h, dr, &lam, &mut rm, None);
     for r in 0..3 {
         let df = (pl.force_b_n_per_m[r] - ml.force_b_n_per_m[r]) / (2.0 * h);
         check("df/ddelta", j.loads.d_force_d_flap[r], df, scale);
     }
     for i in 0..n {
-        assert!(
-            (rp[i] - rm[i]).abs() < 1e-12,
-            "lambda_dot must not depend on the flap"
-        );
+        let fd = (rp[i] - rm[i]) / (2.0 * h);
+        check("dlamdot/ddelta", j.d_rate_d_flap[i], fd, rscale);
     }
+    let pl = unsteady_loads(&s, &p, RHO, &mo, delta, dr + h, &lam, &mut rp, None);
+    let ml = unsteady_loads(&s, &p, RHO, &mo, delta, dr - h, &lam, &mut rm, None);
+    assert_eq!(
+        pl.force_b_n_per_m, ml.force_b_n_per_m,
+        "loads do not depend on the flap rate"
+    );
+    for i in 0..n {
+        let fd = (rp[i] - rm[i]) / (2.0 * h);
+        check("dlamdot/ddelta_dot", j.d_rate_d_flap_rate[i], fd, rscale);
+    }
+    assert!(j.d_rate_d_flap_rate.norm() > 0.1);
+}
+
+/// Harmonic flap at zero angle of attack: the flap's circulatory lift is lagged by the model's
+/// C(ik), L = q 2b CLd delta_hat C(ik); the moment (Cmd about the quarter chord) is not lagged.
+#[test]
+fn harmonic_flap_lift_is_lagged_by_c_of_k() {
+    let s = SectionAero::wing_ph2006();
+    let b = s.semichord_m;
+    let n = 6;
+    let p = PetersInflow::new(n);
+    let kred = 0.2;
+    let om = kred * U / b;
+    let d_hat = 0.01;
+    let mo = SectionMotion::steady(Vector3::new(0.0, U, 0.0), Vector3::zeros());
+    let period = 2.0 * PI / om;
+    let spp = 400;
+    let dt = period / spp as f64;
+    let n_periods = 60;
+    let mut lam = vec![0.0; n];
+    let mut rate = vec![0.0; n];
+    let mut k = [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+    let mut tmp = vec![0.0; n];
+    let mut l_hat = Complex::new(0.0, 0.0);
+    let mut m_hat = Complex::new(0.0, 0.0);
+    let flap = |t: f64| (d_hat * (om * t).cos(), -d_hat * om * (om * t).sin());
+    for step in 0..(n_periods * spp) {
+        let t = step as f64 * dt;
+        if step >= (n_periods - 1) * spp {
+            let (d, dd) = flap(t);
+            let out = unsteady_loads(&s, &p, RHO, &mo, d, dd, &lam, &mut rate, None);
+            let w = Complex::new((om * t).cos(), -(om * t).sin()) * (2.0 / spp as f64);
+            l_hat += w * out.force_b_n_per_m[2];
+            m_hat += w * out.moment_b_n_m_per_m[0];
+        }
+        for stage in 0..4 {
+            let h = [0.0, 0.5, 0.5, 1.0][stage] * dt;
+            for i in 0..n {
+                tmp[i] = lam[i] + if stage == 0 { 0.0 } else { h * k[stage - 1][i] };
+            }
+            let (d, dd) = flap(t + h);
+            unsteady_loads(&s, &p, RHO, &mo, d, dd, &tmp, &mut rate, None);
+            k[stage].copy_from_slice(&rate);
+        }
+        for i in 0..n {
+            lam[i] += dt / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
+        }
+    }
+    let q = 0.5 * RHO * U * U;
+    let l_expect = p.lift_deficiency(kred) * (q * 2.0 * b * 1.0 * d_hat);
+    let m_expect = q * 4.0 * b * b * (-0.25) * d_hat; // oscillating part only (Cm0 is constant)
+    let el = (l_hat - l_expect).norm() / l_expect.norm();
+    let em = (m_hat - m_expect).norm() / m_expect.abs();
+    println!("flap lift {l_hat} vs {l_expect} (rel {el:.2e}); moment rel {em:.2e}");
+    assert!(el < 1e-4 && em < 1e-4);
+    // The lag is real: the lift's phase is behind the flap by arg C(ik) (-13.6 deg at k = 0.2, N = 6).
+    assert!(l_hat.arg() < -0.05);
 }

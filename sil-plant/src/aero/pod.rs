@@ -6,7 +6,7 @@
 //! the line), so the pod strip's span axis points down: in symmetric flight it adds drag only and
 //! its "lift" is a side force against sideslip. Evidence: the reference rigid trim alpha at zero
 //! payload (3.12 deg) is reproduced by hand (3.09 deg) without pod lift; with horizontal lifting
-//! pods it would be 2.91 deg (see `docs/theory/aero.md` §10).
+//! pods it would be 2.91 deg (see `docs/theory/aero.md` §8).
 //!
 //! The pod strip is evaluated quasi-steadily at the pod centre and integrated over its length
 //! (one strip per pod); loads are returned as a force and a moment about the attachment point on

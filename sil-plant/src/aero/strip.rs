@@ -22,14 +22,15 @@
 //! L_nc  = k_am pi rho b^2 wm_dot,           wm_dot = -v3_dot - b a w1_dot  (apparent mass)
 //! m1    = (a + 1/2) b (f3 - L_nc) + M_nc + 2 rho b^2 V_T^2 (Cm0 + Cmd delta)
 //! M_nc  = k_am pi rho b^2 [a b wm_dot - (b/2) V_T w1 - (b^2/8) w1_dot]
-//! A lambda_dot + (V_T/b) lambda = c w34_dot,  w34_dot = -v3_dot + b (1/2 - a) w1_dot
+//! A lambda_dot + (V_T/b) lambda = c w_eff_dot,  w_eff = w34 + V_T (CL0 + CLd delta) / CLa
+//! (so G = CLa (w_eff - lambda0): camber and flap lift are lagged like alpha; see unsteady_loads)
 //! ```
 //!
 //! with `k_am = CLa / (2 pi)` (apparent mass scaled like the lift slope, as in Patil's form).
 //! For small angles this is Theodorsen's theory (Peters et al. 1995) exactly.
 
 use super::peters::PetersInflow;
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 /// Wing chord of the P&H 2006 / seed flying wing, m (reference §1.1).
 pub const WING_CHORD_M: f64 = 2.4384;
@@ -216,6 +217,10 @@ pub struct StripLoads {
     pub w34_rate_m_s2: f64,
     /// Induced flow `lambda0` used (zero in the quasi-steady variant), m/s.
     pub induced_flow_m_s: f64,
+    /// Forcing of the inflow equation, the rate of the effective up-wash
+    /// `w_eff = w34 + V_T (CL0 + CLd delta) / CLa` (equals `w34_rate_m_s2` without camber or
+    /// flap motion; not used by the quasi-steady variant), m/s^2.
+    pub inflow_forcing_m_s2: f64,
 }
 
 /// Jacobians of the loads (force f, moment m per unit span, B components) with respect to the
@@ -249,8 +254,8 @@ pub struct LoadJacobian {
 }
 
 /// Jacobians of the unsteady strip model: loads and the explicit inflow rate
-/// `lambda_dot = A^-1 (c w34_dot - (V_T/b) lambda)`. `lambda_dot` does not depend on `omega`
-/// or on the flap. Preallocate once per strip with [`UnsteadyJacobian::new`].
+/// `lambda_dot = A^-1 (c w_eff_dot - (V_T/b) lambda)`. `lambda_dot` does not depend on `omega`.
+/// Preallocate once per strip with [`UnsteadyJacobian::new`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct UnsteadyJacobian {
     /// Load Jacobians with respect to motion, flap and `lambda0`.
@@ -267,6 +272,10 @@ pub struct UnsteadyJacobian {
     pub d_rate_d_omega_rate: DMatrix<f64>,
     /// d lambda_dot / d lambda (N x N) = -(V_T/b) A^-1.
     pub d_rate_d_lambda: DMatrix<f64>,
+    /// d lambda_dot / d delta (N).
+    pub d_rate_d_flap: DVector<f64>,
+    /// d lambda_dot / d delta_dot (N).
+    pub d_rate_d_flap_rate: DVector<f64>,
 }
 
 impl UnsteadyJacobian {
@@ -280,6 +289,8 @@ impl UnsteadyJacobian {
             d_rate_d_velocity_rate: DMatrix::zeros(n_states, 3),
             d_rate_d_omega_rate: DMatrix::zeros(n_states, 3),
             d_rate_d_lambda: DMatrix::zeros(n_states, n_states),
+            d_rate_d_flap: DVector::zeros(n_states),
+            d_rate_d_flap_rate: DVector::zeros(n_states),
         }
     }
 }
@@ -384,6 +395,7 @@ fn loads_core(
         w34_m_s: w34,
         w34_rate_m_s2: -v3d + e * w1d,
         induced_flow_m_s: lambda0,
+        inflow_forcing_m_s2: -v3d + e * w1d,
     }
 }
 
@@ -401,8 +413,15 @@ pub fn quasi_steady_loads(
 }
 
 /// Unsteady strip loads with Peters inflow states `lambda` (m/s, length N of `inflow`); writes
-/// the inflow state rate `A^-1 (c w34_dot - (V_T/b) lambda)` into `lambda_rate` and, if
+/// the inflow state rate `A^-1 (c w_eff_dot - (V_T/b) lambda)` into `lambda_rate` and, if
 /// given, all analytic Jacobians into `jac` (preallocated, no allocation here).
+///
+/// The circulatory lift `rho b V_T CLa (w_eff - lambda0)` uses the effective up-wash
+/// `w_eff = w34 + V_T (CL0 + CLd delta) / CLa`, so camber and flap lift are lagged by the
+/// wake like angle-of-attack lift (Theodorsen's flap theory multiplies the flap's circulatory
+/// lift by C(k) too); the inflow is forced by
+/// `w_eff_dot = w34_dot + V_T_dot (CL0 + CLd delta)/CLa + V_T CLd delta_dot / CLa`,
+/// `V_T_dot = (v2 v2_dot + v3 v3_dot) / V_T`. `flap_rate_rad_s` is the flap angle's rate.
 #[allow(clippy::too_many_arguments)]
 pub fn unsteady_loads(
     section: &SectionAero,
@@ -410,6 +429,7 @@ pub fn unsteady_loads(
     density_kg_m3: f64,
     motion: &SectionMotion,
     flap_rad: f64,
+    flap_rate_rad_s: f64,
     lambda: &[f64],
     lambda_rate: &mut [f64],
     jac: Option<&mut UnsteadyJacobian>,
@@ -423,7 +443,7 @@ pub fn unsteady_loads(
     let lambda0 = inflow.induced_flow(lambda);
     let want_jac = jac.is_some();
     let mut lj = LoadJacobian::default();
-    let out = loads_core(
+    let mut out = loads_core(
         section,
         density_kg_m3,
         motion,
@@ -432,7 +452,24 @@ pub fn unsteady_loads(
         if want_jac { Some(&mut lj) } else { None },
     );
     let vt = out.airspeed_m_s;
-    inflow.state_rate(vt / b, out.w34_rate_m_s2, lambda, lambda_rate);
+    let (v2, v3) = (motion.velocity_b_m_s[1], motion.velocity_b_m_s[2]);
+    let (v2d, v3d) = (
+        motion.velocity_rate_b_m_s2[1],
+        motion.velocity_rate_b_m_s2[2],
+    );
+    let (_, vt_v2, vt_v3) = airspeed(v2, v3);
+    let vtd = vt_v2 * v2d + vt_v3 * v3d;
+    let (cld, _) = section.flap_coefficients();
+    let cla = section.cl_alpha_per_rad;
+    // Camber/flap as an equivalent up-wash (zero for a section without lift slope).
+    let (kap, mu) = if cla != 0.0 {
+        ((section.cl0 + cld * flap_rad) / cla, cld / cla)
+    } else {
+        (0.0, 0.0)
+    };
+    let forcing = out.w34_rate_m_s2 + vtd * kap + vt * mu * flap_rate_rad_s;
+    out.inflow_forcing_m_s2 = forcing;
+    inflow.state_rate(vt / b, forcing, lambda, lambda_rate);
 
     if let Some(j) = jac {
         assert!(
@@ -446,25 +483,39 @@ pub fn unsteady_loads(
                 j.d_moment_d_lambda[(r, k)] = lj.d_moment_d_induced_flow[r] * 0.5 * pb[k];
             }
         }
-        let (_, vt_v2, vt_v3) = airspeed(motion.velocity_b_m_s[1], motion.velocity_b_m_s[2]);
+        // Partials of the forcing w_eff_dot.
+        let (vtd_v2, vtd_v3) = if vt > 0.0 {
+            ((v2d - vtd * vt_v2) / vt, (v3d - vtd * vt_v3) / vt)
+        } else {
+            (0.0, 0.0)
+        };
+        let fo_v2 = kap * vtd_v2 + mu * flap_rate_rad_s * vt_v2;
+        let fo_v3 = kap * vtd_v3 + mu * flap_rate_rad_s * vt_v3;
+        let fo_v2d = kap * vt_v2;
+        let fo_v3d = -1.0 + kap * vt_v3;
+        let fo_w1d = b * (0.5 - section.ref_offset_semichords);
+        let fo_d = vtd * mu;
+        let fo_dd = vt * mu;
         let ainv = inflow.a_inverse();
         let ainvc = inflow.a_inv_c();
-        let a = section.ref_offset_semichords;
         for i in 0..n {
             // (A^-1 lambda)_i
             let mut al = 0.0;
             for (k, lk) in lambda.iter().enumerate() {
                 al += ainv[(i, k)] * lk;
             }
+            let g = ainvc[i];
             j.d_rate_d_velocity[(i, 0)] = 0.0;
-            j.d_rate_d_velocity[(i, 1)] = -al * vt_v2 / b;
-            j.d_rate_d_velocity[(i, 2)] = -al * vt_v3 / b;
+            j.d_rate_d_velocity[(i, 1)] = g * fo_v2 - al * vt_v2 / b;
+            j.d_rate_d_velocity[(i, 2)] = g * fo_v3 - al * vt_v3 / b;
             j.d_rate_d_velocity_rate[(i, 0)] = 0.0;
-            j.d_rate_d_velocity_rate[(i, 1)] = 0.0;
-            j.d_rate_d_velocity_rate[(i, 2)] = -ainvc[i];
-            j.d_rate_d_omega_rate[(i, 0)] = ainvc[i] * b * (0.5 - a);
+            j.d_rate_d_velocity_rate[(i, 1)] = g * fo_v2d;
+            j.d_rate_d_velocity_rate[(i, 2)] = g * fo_v3d;
+            j.d_rate_d_omega_rate[(i, 0)] = g * fo_w1d;
             j.d_rate_d_omega_rate[(i, 1)] = 0.0;
             j.d_rate_d_omega_rate[(i, 2)] = 0.0;
+            j.d_rate_d_flap[i] = g * fo_d;
+            j.d_rate_d_flap_rate[i] = g * fo_dd;
             for k in 0..n {
                 j.d_rate_d_lambda[(i, k)] = -vt / b * ainv[(i, k)];
             }
