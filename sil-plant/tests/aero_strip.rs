@@ -578,3 +578,51 @@ fn harmonic_flap_lift_is_lagged_by_c_of_k() {
     // The lag is real: the lift's phase is behind the flap by arg C(ik) (-13.6 deg at k = 0.2, N = 6).
     assert!(l_hat.arg() < -0.05);
 }
+
+/// Still air (V_T = 0): only apparent mass is left, and it is the flat plate's added mass
+/// pi rho b^2 (plunge), added inertia pi rho b^4 / 8 about mid-chord, with the parallel-axis
+/// shift about the quarter chord; nothing is NaN at zero speed.
+#[test]
+fn still_air_added_mass_of_flat_plate() {
+    let mut s = SectionAero::wing_ph2006();
+    let b = s.semichord_m;
+    let p = PetersInflow::new(6);
+    let lam = [0.0; 6];
+    let mut rate = [0.0; 6];
+    let mut j = UnsteadyJacobian::new(6);
+    let plunge = SectionMotion {
+        velocity_rate_b_m_s2: Vector3::new(0.0, 0.0, 1.0),
+        ..SectionMotion::default()
+    };
+    let out = unsteady_loads(
+        &s,
+        &p,
+        RHO,
+        &plunge,
+        0.1,
+        0.0,
+        &lam,
+        &mut rate,
+        Some(&mut j),
+    );
+    assert!((out.force_b_n_per_m[2] + PI * RHO * b * b).abs() < 1e-12);
+    assert!(out.force_b_n_per_m[1] == 0.0);
+    assert!(rate.iter().all(|r| r.is_finite()));
+    assert!(j.d_rate_d_velocity.iter().all(|x| x.is_finite()));
+    for (a, inertia) in [(0.0, 0.125), (-0.5, 0.375)] {
+        s.ref_offset_semichords = a;
+        let pitch = SectionMotion {
+            omega_rate_b_rad_s2: Vector3::new(1.0, 0.0, 0.0),
+            ..SectionMotion::default()
+        };
+        let out = quasi_steady_loads(&s, RHO, &pitch, 0.0, None);
+        let expect = -PI * RHO * b.powi(4) * inertia;
+        assert!(
+            (out.moment_b_n_m_per_m[0] - expect).abs() < 1e-12,
+            "a = {a}"
+        );
+        // Nose-up angular acceleration about the quarter chord pushes the plate's mid-chord
+        // down: the air pushes back up.
+        assert!((out.force_b_n_per_m[2] + PI * RHO * b.powi(3) * a).abs() < 1e-12);
+    }
+}
