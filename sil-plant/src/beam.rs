@@ -11,6 +11,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod band;
+pub mod dynamics;
 pub mod model;
 pub mod modes;
 pub mod physics;

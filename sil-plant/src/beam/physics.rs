@@ -167,7 +167,7 @@ pub struct ElementOut {
     pub force_b: Vector3<f64>,
     /// Moment on node b (N m), inertial.
     pub moment_b: Vector3<f64>,
-    /// Position compatibility `(r_b - r_a - ∫ C^T (e1 + γ) ds)/ds` (dimensionless).
+    /// Compatibility `γ_geom − S F` (dimensionless, local axial/shear components).
     pub compat: Vector3<f64>,
 }
 
@@ -210,33 +210,98 @@ pub fn element_geometry(
     }
 }
 
+/// Force strain recovered from the geometry of an element: the exact constant-curvature
+/// position integral `r_b − r_a = ds (Q C_a)^T T(K ds)(e1 + γ)` solved for γ (B components).
+#[inline]
+pub fn geometric_strain(
+    model: &BeamModel,
+    e: usize,
+    g: &ElementGeometry,
+    ra: &Vector3<f64>,
+    rb: &Vector3<f64>,
+) -> Vector3<f64> {
+    let ds = model.elements[e].ds_m;
+    let phi = -g.k * ds;
+    let u = g.c_start * (rb - ra) / ds;
+    let (a, _) = so3::inv_texp_neg_and_derivative(&phi, &u);
+    a * u - Vector3::x()
+}
+
 /// Evaluates element `e` between node configurations `a`, `b` with internal force `f_b`.
+///
+/// Variational (Hellinger–Reissner) element, docs/theory/beam.md §4: with φ = log(C_b (Q C_a)^T)
+/// = −K ds, chord u = Q C_a (r_b − r_a)/ds and γ_geom = A(φ) u − e1, the element functional
+/// Φ = ½ ds κ·Dκ + ds F·γ_geom − ½ ds F·S F gives the nodal loads as −∂Φ/∂(δr, δθ) exactly
+/// (so the semi-discrete system conserves energy and momenta) and the compatibility residual
+/// `γ_geom − S F` per local component (axial, shear 2, shear 3).
+/// If `end` is given (time stepping), rigid components (S = 0) are imposed instead at velocity
+/// level at those end-of-step configurations (index-2 form, §7): end velocities stay consistent.
+#[allow(clippy::too_many_arguments)]
 pub fn element_eval(
     model: &BeamModel,
     e: usize,
     a: &NodeConfig,
     b: &NodeConfig,
+    end: Option<(&NodeConfig, &NodeConfig)>,
     f_b: &Vector3<f64>,
     loads: &dyn DistributedLoads,
     t_s: f64,
 ) -> ElementOut {
     let ds = model.elements[e].ds_m;
+    let sec = model.section(e);
     let g = element_geometry(model, e, &a.c_bi, &b.c_bi);
-    let ee = Vector3::x() + model.section(e).gamma_of_force(f_b);
+    let gam = sec.gamma_of_force(f_b);
+    let phi = -g.k * ds;
+    let u = g.c_start * (b.r_i - a.r_i) / ds;
+    let (am, dm) = so3::inv_texp_neg_and_derivative(&phi, &u);
+    let mut compat = am * u - Vector3::x() - gam;
+    if let Some((a1, b1)) = end
+        && sec.axial_shear_n.iter().any(|x| x.is_none())
+    {
+        {
+            // Velocity-level (index-2) form of the rigid constraints at the step end:
+            // dγ_geom/dt = 0 along the end-of-step velocities (central difference along the
+            // motion; γ_geom is invariant under rigid motion, so only deformation rates count).
+            let rate = a1.omega_b.norm() + b1.omega_b.norm() + (b1.v_i - a1.v_i).norm() / ds;
+            let eps = 1e-5 / (rate + 1e-9);
+            let moved = |c: &NodeConfig, sgn: f64| NodeConfig {
+                c_bi: so3::exp(&(-c.omega_b * (sgn * eps))) * c.c_bi,
+                r_i: c.r_i + c.v_i * (sgn * eps),
+                ..*c
+            };
+            let (ap, bp, am_, bm) = (
+                moved(a1, 1.0),
+                moved(b1, 1.0),
+                moved(a1, -1.0),
+                moved(b1, -1.0),
+            );
+            let gp = element_geometry(model, e, &ap.c_bi, &bp.c_bi);
+            let gm = element_geometry(model, e, &am_.c_bi, &bm.c_bi);
+            let gdot = (geometric_strain(model, e, &gp, &ap.r_i, &bp.r_i)
+                - geometric_strain(model, e, &gm, &am_.r_i, &bm.r_i))
+                / (2.0 * eps);
+            for i in 0..3 {
+                if sec.axial_shear_n[i].is_none() {
+                    compat[i] = gdot[i];
+                }
+            }
+        }
+    }
+    // Generalised forces −∂Φ/∂q (δθ in body components, converted to inertial).
+    let at_f = am.transpose() * f_b;
+    let w = -g.moment_b + dm.transpose() * f_b * ds;
     let cst = g.c_start.transpose();
-    let dr_full = cst * (so3::texp(&(g.k * ds)) * ee) * ds;
-    let compat = (b.r_i - a.r_i - dr_full) / ds;
-    let r_mid = a.r_i + cst * (so3::texp(&(g.k * (0.5 * ds))) * ee) * (0.5 * ds);
-    let cmt = g.c_mid.transpose();
-    let f_i = cmt * f_b;
-    let m_i = cmt * g.moment_b;
+    let f_i = cst * at_f;
     let mut out = ElementOut {
         force_a: f_i,
-        moment_a: m_i - (a.r_i - r_mid).cross(&f_i),
+        moment_a: -(cst * (am.transpose() * w - skew(&u) * at_f * ds)),
         force_b: -f_i,
-        moment_b: -(m_i - (b.r_i - r_mid).cross(&f_i)),
+        moment_b: b.c_bi.transpose() * (am * w),
         compat,
     };
+    let ee = Vector3::x() + gam;
+    let r_mid = a.r_i + cst * (so3::texp(&(g.k * (0.5 * ds))) * ee) * (0.5 * ds);
+    let cmt = g.c_mid.transpose();
     // Distributed loads, lumped half to each node with the lever arm of the half-element centroid.
     let v_mid = g.c_mid * ((a.v_i + b.v_i) * 0.5);
     let w_mid = g.c_mid * (a.c_bi.transpose() * a.omega_b + b.c_bi.transpose() * b.omega_b) * 0.5;
@@ -314,6 +379,10 @@ pub fn node_momenta(
 pub trait LocalProblem {
     /// Node configuration for element evaluation when node `n`'s unknowns are perturbed by `du`.
     fn node_config(&self, n: usize, du: &[f64; NODE_DOF]) -> NodeConfig;
+    /// End-of-step configuration where rigid constraints are imposed (time stepping only).
+    fn node_config_end(&self, _n: usize, _du: &[f64; NODE_DOF]) -> Option<NodeConfig> {
+        None
+    }
     /// Element force (midpoint B) with perturbation `df`.
     fn elem_force(&self, e: usize, df: &Vector3<f64>) -> Vector3<f64>;
     /// Node-local residual terms (external loads, inertia) in physical units: (force N, moment N m).
@@ -359,8 +428,11 @@ pub fn assemble_residual(
     for e in 0..model.n_elements() {
         let a = p.node_config(e, &ZERO6);
         let b = p.node_config(e + 1, &ZERO6);
+        let a1 = p.node_config_end(e, &ZERO6);
+        let b1 = p.node_config_end(e + 1, &ZERO6);
+        let end = a1.as_ref().zip(b1.as_ref());
         let f = p.elem_force(e, &Vector3::zeros());
-        let o = element_eval(model, e, &a, &b, &f, loads, t);
+        let o = element_eval(model, e, &a, &b, end, &f, loads, t);
         add_element_rows(model, e, &o, 1.0, sf, sm, out);
     }
     for n in 0..model.n_nodes() {
@@ -433,17 +505,20 @@ pub fn assemble_jacobian(
         let (hn_b, _) = p.fd_steps(e + 1);
         let a0 = p.node_config(e, &ZERO6);
         let b0 = p.node_config(e + 1, &ZERO6);
+        let a10 = p.node_config_end(e, &ZERO6);
+        let b10 = p.node_config_end(e + 1, &ZERO6);
         let f0 = p.elem_force(e, &Vector3::zeros());
         for j in 0..15 {
             let mut rows = [[0.0; 15]; 2];
             for (k, sgn) in [1.0, -1.0].into_iter().enumerate() {
-                let (mut a, mut b, mut f) = (a0, b0, f0);
+                let (mut a, mut b, mut f, mut a1, mut b1) = (a0, b0, f0, a10, b10);
                 let h;
                 if j < 6 {
                     let mut du = ZERO6;
                     h = hn_a[j];
                     du[j] = sgn * h;
                     a = p.node_config(e, &du);
+                    a1 = p.node_config_end(e, &du);
                 } else if j < 9 {
                     let mut df = Vector3::zeros();
                     h = hf;
@@ -454,8 +529,10 @@ pub fn assemble_jacobian(
                     h = hn_b[j - 9];
                     du[j - 9] = sgn * h;
                     b = p.node_config(e + 1, &du);
+                    b1 = p.node_config_end(e + 1, &du);
                 }
-                let o = element_eval(model, e, &a, &b, &f, loads, t);
+                let end = a1.as_ref().zip(b1.as_ref());
+                let o = element_eval(model, e, &a, &b, end, &f, loads, t);
                 let r = element_local_rows(&o, sf, sm, clamp_a);
                 rows[k] = r.map(|x| x / (2.0 * h));
             }
@@ -520,13 +597,10 @@ pub fn strain_energy(model: &BeamModel, c_bi: &[Matrix3<f64>], r_i: &[Vector3<f6
         let sec = model.section(e);
         u += 0.5 * ds * g.kappa.dot(&sec.moment_of_kappa(&g.kappa));
         if sec.axial_shear_n.iter().any(|x| x.is_some()) {
-            let t = so3::texp(&(g.k * ds));
-            if let Some(ti) = t.try_inverse() {
-                let gam = ti * (g.c_start * (r_i[e + 1] - r_i[e])) / ds - Vector3::x();
-                for i in 0..3 {
-                    if let Some(k) = sec.axial_shear_n[i] {
-                        u += 0.5 * ds * k * gam[i] * gam[i];
-                    }
+            let gam = geometric_strain(model, e, &g, &r_i[e], &r_i[e + 1]);
+            for i in 0..3 {
+                if let Some(k) = sec.axial_shear_n[i] {
+                    u += 0.5 * ds * k * gam[i] * gam[i];
                 }
             }
         }

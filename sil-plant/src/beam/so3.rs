@@ -88,6 +88,43 @@ pub fn log(r: &Matrix3<f64>) -> Vector3<f64> {
     n * t
 }
 
+/// Coefficient c(t) = 1/t² − (1 + cos t)/(2 t sin t) of the inverse SO(3) Jacobian and c'(t)/t.
+#[inline]
+fn jinv_coeff(t: f64) -> (f64, f64) {
+    if t < 1e-2 {
+        let t2 = t * t;
+        (
+            1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0,
+            1.0 / 360.0 + t2 / 7560.0,
+        )
+    } else {
+        let half = 0.5 * t;
+        let cot = half.cos() / half.sin();
+        let csc2 = 1.0 / (half.sin() * half.sin());
+        let g = cot / (2.0 * t);
+        let dg = (-t * csc2 - 2.0 * cot) / (4.0 * t * t);
+        (1.0 / (t * t) - g, (-2.0 / (t * t * t) - dg) / t)
+    }
+}
+
+/// `A(φ) = texp(−φ)⁻¹ = I + ½ φ~ + c φ~²` (inverse right Jacobian of SO(3)) and the derivative
+/// `D = ∂(A(φ) u)/∂φ` for a fixed vector `u` (used by the variational element, physics.rs).
+pub fn inv_texp_neg_and_derivative(
+    phi: &Vector3<f64>,
+    u: &Vector3<f64>,
+) -> (Matrix3<f64>, Matrix3<f64>) {
+    let t = phi.norm();
+    let (c, dc_over_t) = jinv_coeff(t);
+    let k = skew(phi);
+    let k2 = k * k;
+    let a = Matrix3::identity() + k * 0.5 + k2 * c;
+    let k2u = k2 * u;
+    let d = -skew(u) * 0.5
+        + k2u * phi.transpose() * dc_over_t
+        + (Matrix3::identity() * phi.dot(u) + phi * u.transpose() - u * phi.transpose() * 2.0) * c;
+    (a, d)
+}
+
 /// Re-orthonormalise a nearly orthogonal matrix (polar-type Gram–Schmidt on rows); used only on
 /// user input, never inside the solvers.
 pub fn orthonormalize(c: &Matrix3<f64>) -> Matrix3<f64> {
@@ -113,6 +150,30 @@ mod tests {
         ] {
             let back = log(&exp(&phi));
             assert!((back - phi).norm() < 1e-7, "{phi:?} -> {back:?}");
+        }
+    }
+
+    #[test]
+    fn inverse_jacobian_and_its_derivative() {
+        let u = Vector3::new(0.3, -0.7, 1.1);
+        for phi in [
+            Vector3::new(0.7, -1.1, 0.4),
+            Vector3::new(1e-3, 2e-3, -1e-3),
+        ] {
+            let (a, d) = inv_texp_neg_and_derivative(&phi, &u);
+            assert!((a * texp(&(-phi)) - Matrix3::identity()).norm() < 1e-12);
+            for i in 0..3 {
+                let mut e = Vector3::zeros();
+                e[i] = 1e-6;
+                let (ap, _) = inv_texp_neg_and_derivative(&(phi + e), &u);
+                let (am, _) = inv_texp_neg_and_derivative(&(phi - e), &u);
+                let fd = (ap - am) * u / 2e-6;
+                assert!(
+                    (fd - d.column(i)).norm() < 1e-8,
+                    "{fd:?} vs {:?}",
+                    d.column(i)
+                );
+            }
         }
     }
 

@@ -1,0 +1,353 @@
+//! Time integration: implicit midpoint rule in momentum form, Newton iterations on the
+//! end-of-step nodal velocities and the mid-step element forces (docs/theory/beam.md §7).
+//!
+//! Per node, with v̄ = (v⁰+v¹)/2, ω̄ = (ω⁰+ω¹)/2 (body components):
+//!   r¹ = r⁰ + h v̄,  C¹ = exp(−h ω̄~) C⁰ (exactly orthogonal, no rotation parameters),
+//!   p¹ − p⁰ = h F̄,  h¹ − h⁰ = h (M̄ − v̄ × p̄),
+//! with loads evaluated at the mid-step configuration r̄ = r⁰ + h v̄/2, C̄ = exp(−h ω̄~/2) C⁰;
+//! compliant compatibility is imposed there, rigid (inextensible/unshearable) constraints at the
+//! step end. Internal forces cancel exactly in Σ p and in
+//! Σ (h + r × p), so linear and angular momentum are conserved to round-off; the rule is
+//! second-order accurate and A-stable (energy is conserved to O(h²)).
+
+use super::model::BeamModel;
+use super::physics::{self, BeamState, DistributedLoads, LocalProblem, NODE_DOF, NodeConfig};
+use super::so3;
+use super::statics::NewtonWorkspace;
+use nalgebra::Vector3;
+use std::fmt;
+
+/// Settings of the time integrator.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DynamicSettings {
+    /// Newton iterations allowed per step.
+    pub max_iterations: usize,
+    /// Tolerance on the scaled residual (max norm).
+    pub tolerance: f64,
+    /// Factor on the model's point loads during the simulation (0 = released).
+    pub point_load_factor: f64,
+    /// Factor on gravity (1 = on).
+    pub gravity_factor: f64,
+}
+
+impl Default for DynamicSettings {
+    fn default() -> Self {
+        DynamicSettings {
+            max_iterations: 20,
+            tolerance: 1e-12,
+            point_load_factor: 1.0,
+            gravity_factor: 1.0,
+        }
+    }
+}
+
+/// Failure of a time step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepError {
+    /// Time at the start of the failing step (s).
+    pub t_s: f64,
+    /// Residual reached.
+    pub residual: f64,
+}
+
+impl fmt::Display for StepError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "time step from t = {:.6} s did not converge (residual {:.3e}); reduce time_step_s",
+            self.t_s, self.residual
+        )
+    }
+}
+
+impl std::error::Error for StepError {}
+
+/// One implicit-midpoint step seen by the assembler.
+pub struct StepProblem<'a> {
+    model: &'a BeamModel,
+    s0: &'a BeamState,
+    h: f64,
+    t_mid: f64,
+    v1: &'a [Vector3<f64>],
+    w1: &'a [Vector3<f64>],
+    f: &'a [Vector3<f64>],
+    p0: &'a [Vector3<f64>],
+    h0: &'a [Vector3<f64>],
+    settings: &'a DynamicSettings,
+}
+
+impl StepProblem<'_> {
+    #[inline]
+    fn new_velocities(&self, n: usize, du: &[f64; NODE_DOF]) -> (Vector3<f64>, Vector3<f64>) {
+        (
+            self.v1[n] + Vector3::new(du[0], du[1], du[2]),
+            self.w1[n] + Vector3::new(du[3], du[4], du[5]),
+        )
+    }
+}
+
+impl LocalProblem for StepProblem<'_> {
+    fn node_config(&self, n: usize, du: &[f64; NODE_DOF]) -> NodeConfig {
+        let (v1, w1) = self.new_velocities(n, du);
+        let vb = (self.s0.v_i_m_s[n] + v1) * 0.5;
+        let wb = (self.s0.omega_b_rad_s[n] + w1) * 0.5;
+        NodeConfig {
+            c_bi: so3::exp(&(-wb * (0.5 * self.h))) * self.s0.c_bi[n],
+            r_i: self.s0.r_i_m[n] + vb * (0.5 * self.h),
+            v_i: vb,
+            omega_b: wb,
+        }
+    }
+    fn node_config_end(&self, n: usize, du: &[f64; NODE_DOF]) -> Option<NodeConfig> {
+        let (v1, w1) = self.new_velocities(n, du);
+        let vb = (self.s0.v_i_m_s[n] + v1) * 0.5;
+        let wb = (self.s0.omega_b_rad_s[n] + w1) * 0.5;
+        Some(NodeConfig {
+            c_bi: so3::exp(&(-wb * self.h)) * self.s0.c_bi[n],
+            r_i: self.s0.r_i_m[n] + vb * self.h,
+            v_i: v1,
+            omega_b: w1,
+        })
+    }
+    fn elem_force(&self, e: usize, df: &Vector3<f64>) -> Vector3<f64> {
+        self.f[e] + df
+    }
+    fn node_local(
+        &self,
+        n: usize,
+        du: &[f64; NODE_DOF],
+        cfg: &NodeConfig,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        let (fe, me) = physics::node_external(
+            self.model,
+            n,
+            cfg,
+            self.settings.point_load_factor,
+            self.settings.gravity_factor,
+            self.t_mid,
+        );
+        let (v1, w1) = self.new_velocities(n, du);
+        let c1 = so3::exp(&(-cfg.omega_b * self.h)) * self.s0.c_bi[n];
+        let (p1, h1) = physics::node_momenta(self.model, n, &c1, &v1, &w1, self.t_mid);
+        let pb = (self.p0[n] + p1) * 0.5;
+        (
+            fe - (p1 - self.p0[n]) / self.h,
+            me - (h1 - self.h0[n]) / self.h - cfg.v_i.cross(&pb),
+        )
+    }
+    fn constrained(&self, n: usize, du: &[f64; NODE_DOF]) -> Option<[f64; NODE_DOF]> {
+        if !physics::is_clamped(self.model, n) {
+            return None;
+        }
+        let (v1, w1) = self.new_velocities(n, du);
+        let s = self.h / self.model.length_ref_m;
+        Some([
+            v1[0] * s,
+            v1[1] * s,
+            v1[2] * s,
+            w1[0] * self.h,
+            w1[1] * self.h,
+            w1[2] * self.h,
+        ])
+    }
+    fn fd_steps(&self, _n: usize) -> ([f64; NODE_DOF], f64) {
+        let ds = self.model.length_ref_m / self.model.n_elements() as f64;
+        let hv = 4e-5 * ds / self.h;
+        let hw = 4e-5 / self.h;
+        ([hv, hv, hv, hw, hw, hw], 1e-4 * self.model.force_ref_n)
+    }
+    fn time_s(&self) -> f64 {
+        self.t_mid
+    }
+}
+
+/// Preallocated implicit-midpoint integrator (no heap allocation per step).
+pub struct Integrator {
+    /// Settings.
+    pub settings: DynamicSettings,
+    ws: NewtonWorkspace,
+    v1: Vec<Vector3<f64>>,
+    w1: Vec<Vector3<f64>>,
+    f: Vec<Vector3<f64>>,
+    p0: Vec<Vector3<f64>>,
+    h0: Vec<Vector3<f64>>,
+    /// Newton iterations of the last step.
+    pub last_iterations: usize,
+}
+
+impl Integrator {
+    /// Allocates the workspace for `model`.
+    pub fn new(model: &BeamModel, settings: DynamicSettings) -> Self {
+        let nn = model.n_nodes();
+        Integrator {
+            settings,
+            ws: NewtonWorkspace::new(model),
+            v1: vec![Vector3::zeros(); nn],
+            w1: vec![Vector3::zeros(); nn],
+            f: vec![Vector3::zeros(); model.n_elements()],
+            p0: vec![Vector3::zeros(); nn],
+            h0: vec![Vector3::zeros(); nn],
+            last_iterations: 0,
+        }
+    }
+
+    /// Advances `state` by `h` seconds.
+    pub fn step(
+        &mut self,
+        model: &BeamModel,
+        state: &mut BeamState,
+        h: f64,
+        loads: &dyn DistributedLoads,
+    ) -> Result<usize, StepError> {
+        let t_mid = state.t_s + 0.5 * h;
+        for n in 0..model.n_nodes() {
+            let (p, hh) = physics::node_momenta(
+                model,
+                n,
+                &state.c_bi[n],
+                &state.v_i_m_s[n],
+                &state.omega_b_rad_s[n],
+                t_mid,
+            );
+            self.p0[n] = p;
+            self.h0[n] = hh;
+            self.v1[n] = state.v_i_m_s[n];
+            self.w1[n] = state.omega_b_rad_s[n];
+        }
+        self.f.copy_from_slice(&state.force_b_n);
+        let mut res = f64::INFINITY;
+        let mut converged = false;
+        let mut iters = 0;
+        for it in 0..=self.settings.max_iterations {
+            {
+                let p = StepProblem {
+                    model,
+                    s0: state,
+                    h,
+                    t_mid,
+                    v1: &self.v1,
+                    w1: &self.w1,
+                    f: &self.f,
+                    p0: &self.p0,
+                    h0: &self.h0,
+                    settings: &self.settings,
+                };
+                physics::assemble_residual(model, &p, loads, &mut self.ws.residual);
+                let r = self.ws.residual.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+                // Stop at the tolerance, or when Newton stagnates at round-off.
+                if r < self.settings.tolerance || (it > 1 && r < 1e-9 && r >= 0.5 * res) {
+                    res = r;
+                    converged = true;
+                    iters = it;
+                    break;
+                }
+                res = r;
+                if !r.is_finite() || it == self.settings.max_iterations {
+                    break;
+                }
+                physics::assemble_jacobian(model, &p, loads, &mut self.ws.jac);
+            }
+            if self.ws.jac.factorize().is_err() {
+                break;
+            }
+            for (s, r) in self.ws.step.iter_mut().zip(&self.ws.residual) {
+                *s = -r;
+            }
+            self.ws.jac.solve_in_place(&mut self.ws.step);
+            for n in 0..model.n_nodes() {
+                let o = physics::node_offset(n);
+                let d = &self.ws.step[o..o + NODE_DOF];
+                self.v1[n] += Vector3::new(d[0], d[1], d[2]);
+                self.w1[n] += Vector3::new(d[3], d[4], d[5]);
+            }
+            for e in 0..model.n_elements() {
+                let o = physics::elem_offset(e);
+                let d = &self.ws.step[o..o + 3];
+                self.f[e] += Vector3::new(d[0], d[1], d[2]);
+            }
+        }
+        if !converged {
+            return Err(StepError {
+                t_s: state.t_s,
+                residual: res,
+            });
+        }
+        for n in 0..model.n_nodes() {
+            let vb = (state.v_i_m_s[n] + self.v1[n]) * 0.5;
+            let wb = (state.omega_b_rad_s[n] + self.w1[n]) * 0.5;
+            state.r_i_m[n] += vb * h;
+            state.c_bi[n] = so3::exp(&(-wb * h)) * state.c_bi[n];
+            state.v_i_m_s[n] = self.v1[n];
+            state.omega_b_rad_s[n] = self.w1[n];
+        }
+        state.force_b_n.copy_from_slice(&self.f);
+        state.t_s += h;
+        self.last_iterations = iters;
+        Ok(iters)
+    }
+
+    /// Times one Jacobian assembly + factorisation at `state` (for benchmarks); returns seconds.
+    pub fn time_jacobian(
+        &mut self,
+        model: &BeamModel,
+        state: &BeamState,
+        h: f64,
+        loads: &dyn DistributedLoads,
+    ) -> f64 {
+        for n in 0..model.n_nodes() {
+            self.v1[n] = state.v_i_m_s[n];
+            self.w1[n] = state.omega_b_rad_s[n];
+        }
+        let t0 = std::time::Instant::now();
+        let p = StepProblem {
+            model,
+            s0: state,
+            h,
+            t_mid: state.t_s,
+            v1: &self.v1,
+            w1: &self.w1,
+            f: &state.force_b_n,
+            p0: &self.p0,
+            h0: &self.h0,
+            settings: &self.settings,
+        };
+        physics::assemble_jacobian(model, &p, loads, &mut self.ws.jac);
+        let _ = self.ws.jac.factorize();
+        t0.elapsed().as_secs_f64()
+    }
+}
+
+/// Energies (J) and momenta of a state: (kinetic, strain, gravity potential, linear momentum,
+/// angular momentum about the origin).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Invariants {
+    /// Kinetic energy (J).
+    pub kinetic_j: f64,
+    /// Strain energy (J).
+    pub strain_j: f64,
+    /// Gravitational potential energy (J).
+    pub gravity_j: f64,
+    /// Total linear momentum, inertial (N s).
+    pub momentum_i_n_s: Vector3<f64>,
+    /// Total angular momentum about the inertial origin, inertial (N m s).
+    pub angular_momentum_i_n_m_s: Vector3<f64>,
+}
+
+impl Invariants {
+    /// Total mechanical energy (J).
+    pub fn total_j(&self) -> f64 {
+        self.kinetic_j + self.strain_j + self.gravity_j
+    }
+}
+
+/// Energies and momenta of `state` (mass properties at `state.t_s`).
+pub fn invariants(model: &BeamModel, state: &BeamState) -> Invariants {
+    let (ke, p, l) = physics::kinetic_and_momenta(model, state, state.t_s);
+    Invariants {
+        kinetic_j: ke,
+        strain_j: physics::strain_energy(model, &state.c_bi, &state.r_i_m),
+        gravity_j: physics::gravity_energy(model, state, state.t_s),
+        momentum_i_n_s: p,
+        angular_momentum_i_n_m_s: l,
+    }
+}
