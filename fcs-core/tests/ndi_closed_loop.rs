@@ -344,3 +344,66 @@ fn yaw_control_demand_grows_with_curvature_and_bending() {
         "heavy, strongly bent wing saturates yaw at R = 3048 m"
     );
 }
+
+/// Paper scenario 5 (§IV.C): heavy payload, straight and level, at t = 50 s the payload drops
+/// by `fraction`; plant and onboard model are both rebuilt (the frozen shape is kept; the cg
+/// jumps up because the payload sat below it). Returns (peak altitude rise, min altitude after
+/// the peak, |h(t_end)|, max Newton iterations, cg jump at the drop).
+fn payload_drop(fraction: f64, t_end: f64) -> (f64, f64, f64, u8, f64) {
+    let bend = 0.006;
+    let heavy = 181.4;
+    let mut plant = seed_aircraft::<f64, NS>(heavy, bend).unwrap();
+    let tr = trim_level_flight(&plant, V, 20);
+    let mut guid = L1Guidance::<f64, 2>::new(
+        GuidanceConfig::seed(),
+        Path::Line(Line::through_point(Vector2::zeros(), Vector2::new(0.0, 1.0)).unwrap()),
+    );
+    let mut ctrl = NdiController::new(NdiConfig::<f64>::seed(), memory::<f64>(&tr));
+    let mut s = trimmed_state(&tr);
+    let (mut h_peak, mut h_min_after, mut it_max) = (0.0f64, f64::INFINITY, 0u8);
+    let mut dropped = false;
+    let mut jump = 0.0;
+    for k in 0..(t_end / DT) as usize {
+        let t = k as f64 * DT;
+        if !dropped && t >= 50.0 {
+            dropped = true;
+            let new = seed_aircraft::<f64, NS>(heavy * (1.0 - fraction), bend).unwrap();
+            let d_ma = new.cg_r_m - plant.cg_r_m; // MA ∥ R for this symmetric shape
+            let dp = s.motion().c_ma_i.transpose() * d_ma;
+            jump = dp.z;
+            s.position_i_m += dp;
+            s.velocity_ma_m_s += s.omega_ma_rad_s.cross(&d_ma);
+            plant = new;
+        }
+        let h = s.position_i_m.z;
+        if h > h_peak {
+            h_peak = h;
+            h_min_after = h;
+        }
+        h_min_after = h_min_after.min(h);
+        let g = guid.update(&s.position_i_m, &s.velocity_i_m_s(), 0.0);
+        let (gamma_c, _) = altitude_command(&guid.config, 0.0, h);
+        let out = ctrl.update(
+            &plant,
+            &inputs::<f64>(&s, g.accel_lateral_m_s2, gamma_c, g.chi_rad),
+        );
+        it_max = it_max.max(out.newton_iterations);
+        s = rk4(&plant, &s, &controls_f64(&out.controls), DT);
+    }
+    (h_peak, h_min_after, s.position_i_m.z.abs(), it_max, jump)
+}
+
+#[test]
+fn payload_drop_transient_returns_to_commanded_altitude() {
+    let (p50, m50, e50, i50, j50) = payload_drop(0.5, 700.0);
+    let (p25, m25, e25, i25, j25) = payload_drop(0.25, 700.0);
+    println!(
+        "payload drop 50 %: cg jump {j50:.3} m, peak rise {p50:.3} m, min after peak {m50:.3} m, |h(700)| {e50:.4} m, Newton it <= {i50}; \
+         25 %: jump {j25:.3} m, peak {p25:.3} m, min {m25:.3} m, {e25:.4} m, <= {i25}"
+    );
+    // Lighter aircraft at the old trim climbs first (beyond the geometric cg jump); the larger
+    // drop gives the larger transient.
+    assert!(p50 > j50 + 0.2 && p25 > j25 + 0.1 && p50 > 1.5 * p25);
+    // Returns to the commanded altitude.
+    assert!(e50 < 0.05 * p50 && e25 < 0.05 * p25);
+}
