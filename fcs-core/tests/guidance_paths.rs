@@ -798,3 +798,68 @@ fn circle_capture_sweep_with_monitor() {
     }
     println!("{runs} runs all captured; escape turn used in {escapes}");
 }
+
+/// The V frame of fcs-common: C^{VI} = C3(-chi) with C3(a) = [[c, s, 0], [-s, c, 0], [0, 0, 1]].
+/// The ground velocity has V components (0, V_g, 0) and the demand's inertial components equal
+/// C^{IV} (a_l^d, 0, 0), for headings all around the compass.
+#[test]
+fn v_frame_matches_c3_of_minus_chi() {
+    use nalgebra::Matrix3;
+    let c3 = |a: f64| {
+        let (s, c) = a.sin_cos();
+        Matrix3::new(c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0)
+    };
+    let mut g = circle_guidance::<f64>(3000.0, 0.0, 3000.0, TurnDirection::CounterClockwise);
+    for k in 0..24 {
+        let heading = -3.0 + 0.25 * k as f64;
+        let v_i = Vector3::new(9.0 * heading.sin(), 9.0 * heading.cos(), 0.7);
+        let out = g.update(&Vector3::new(100.0, -200.0, 0.0), &v_i, 0.0);
+        assert!((out.chi_rad - heading).abs() < 1e-12);
+        let c_vi = c3(-out.chi_rad);
+        let v_v = c_vi * Vector3::new(v_i.x, v_i.y, 0.0);
+        assert!(v_v.x.abs() < 1e-12 && (v_v.y - 9.0).abs() < 1e-12);
+        let a_i = c_vi.transpose() * out.accel_v_m_s2();
+        assert!((a_i - out.accel_i_m_s2()).norm() < 1e-14);
+        // Axis 1 of V is to the right: 90 degrees clockwise from the track (seen from above).
+        let right = c_vi.transpose() * Vector3::new(1.0, 0.0, 0.0);
+        let track = Vector3::new(heading.sin(), heading.cos(), 0.0);
+        assert!((track.cross(&right) - Vector3::new(0.0, 0.0, -1.0)).norm() < 1e-12);
+    }
+}
+
+/// Polyline captured from far away (beyond L1 of the first leg, behind its start, flying away
+/// from it): the fallback brings the vehicle in and all legs are still visited in order.
+#[test]
+fn polyline_from_far_away() {
+    let pts = [
+        Vector2::new(0.0, 0.0),
+        Vector2::new(0.0, 15_000.0),
+        Vector2::new(15_000.0, 15_000.0),
+        Vector2::new(15_000.0, 30_000.0),
+    ];
+    let poly = Polyline::<f64, 16>::new(&pts, false).expect("valid polyline");
+    let mut g = L1Guidance::new(config::<f64>(), Path::Polyline(poly));
+    let mut legs = vec![0usize];
+    let mut fallback = 0;
+    let mut last = None;
+    let s0 = State {
+        x: 6000.0,
+        y: -4000.0,
+        chi: std::f64::consts::FRAC_PI_2,
+    };
+    simulate(&mut g, s0, 1.0, 5000, |_, _, out| {
+        if out.leg_index != *legs.last().expect("nonempty") {
+            legs.push(out.leg_index);
+        }
+        fallback += usize::from(out.status == GuidanceStatus::NoReferencePointBeyondL1);
+        last = Some(*out);
+    });
+    let out = last.expect("ran");
+    println!(
+        "far start: legs {legs:?}, {fallback} s in fallback, final cross-track {:.2e}",
+        out.cross_track_m
+    );
+    assert_eq!(legs, vec![0, 1, 2]);
+    assert!(fallback > 100);
+    assert!(out.cross_track_m.abs() < 1e-2);
+}
