@@ -23,8 +23,8 @@
 //!   (midpoint/Magnus) error in the sub-step length.
 //! - Kinks (dihedral Γ, positive raising the outboard part): C ← C2(−Γ) C on the right half,
 //!   C2(+Γ) C on the left half (frame rotation about the local forward axis 2).
-//! - Invalid stations (flag false, non-finite or implausible curvature) are dropped: the curvature is
-//!   interpolated linearly between the nearest valid neighbours (bridged).
+//! - Invalid stations (flag false, non-finite or implausible curvature) are dropped: the curvature
+//!   is interpolated between the nearest valid neighbours (bridged).
 //! - Beyond the outermost valid station of a half: [`Extrapolation::TaperToTip`] (default) ramps
 //!   the curvature linearly to zero at the tip (a free tip carries no bending or torsion moment,
 //!   so κ = M/EI vanishes there); [`Extrapolation::Hold`] keeps the outermost value. Between the
