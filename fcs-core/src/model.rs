@@ -540,6 +540,89 @@ pub struct EngineGeometry<T: Real> {
     pub thrust_axis_r: Vector3<T>,
 }
 
+/// Externally computed mass properties (e.g. from the mean-axis estimator).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MassProperties<T: Real> {
+    /// Total mass (kg), > 0.
+    pub mass_kg: T,
+    /// cg relative to the root point, R components (m).
+    pub cg_r_m: Vector3<T>,
+    /// I_cg, MA components (kg m²).
+    pub inertia_cg_ma_kg_m2: Matrix3<T>,
+    /// İ_cg, MA components (kg m²/s).
+    pub inertia_rate_ma_kg_m2_s: Matrix3<T>,
+}
+
+impl<T: Real> StripGeometry<T> {
+    /// The strip between two consecutive reference-line nodes a and b (R components, frames
+    /// C^{B R}, signed arc lengths): centre at the chord midpoint, span |r_b − r_a| (the chord
+    /// of the arc; the arc length difference if that is larger, e.g. for curved segments),
+    /// axis 1 along r_b − r_a (the straight segment, correct across a kink node), axis 2 the
+    /// mean of the two nodes' axes 2 made orthogonal to axis 1, axis 3 = 1 × 2. `None` for
+    /// coincident nodes or an axis 2 parallel to the segment.
+    pub fn from_nodes(
+        r_a: &Vector3<T>,
+        c_ba_r: &Matrix3<T>,
+        s_a: T,
+        r_b: &Vector3<T>,
+        c_bb_r: &Matrix3<T>,
+        s_b: T,
+    ) -> Option<Self> {
+        let d = r_b - r_a;
+        let len = d.norm();
+        if !(len.is_finite_real() && len > T::zero()) {
+            return None;
+        }
+        let e1 = d / len;
+        // Row 2 of C^{BR} is the node's axis 2 in R components.
+        let a2 = Vector3::new(c_ba_r.m21, c_ba_r.m22, c_ba_r.m23)
+            + Vector3::new(c_bb_r.m21, c_bb_r.m22, c_bb_r.m23);
+        let p2 = a2 - e1 * e1.dot(&a2);
+        let n2 = p2.norm();
+        if !(n2.is_finite_real() && n2 > T::cast_f64(1e-9) * a2.norm()) {
+            return None;
+        }
+        let e2 = p2 / n2;
+        let e3 = e1.cross(&e2);
+        let half = T::cast_f64(0.5);
+        Some(Self {
+            position_r_m: (r_a + r_b) * half,
+            c_b_r: Matrix3::from_rows(&[e1.transpose(), e2.transpose(), e3.transpose()]),
+            span_m: len.max((s_b - s_a).abs()),
+            arc_length_m: (s_a + s_b) * half,
+        })
+    }
+}
+
+/// Strips between consecutive nodes (see [`StripGeometry::from_nodes`]): `out[i]` spans nodes
+/// i and i + 1, so `out.len()` must be `positions_r_m.len() - 1` and the three node slices must
+/// have equal length. Errors: [`ModelError::BadStripCount`] on a length mismatch,
+/// [`ModelError::InvalidInput`] on a degenerate segment.
+pub fn strips_from_nodes<T: Real>(
+    positions_r_m: &[Vector3<T>],
+    c_br: &[Matrix3<T>],
+    arc_length_m: &[T],
+    out: &mut [StripGeometry<T>],
+) -> Result<(), ModelError> {
+    let n = positions_r_m.len();
+    if n < 2 || c_br.len() != n || arc_length_m.len() != n || out.len() + 1 != n {
+        return Err(ModelError::BadStripCount);
+    }
+    let nodes = positions_r_m
+        .iter()
+        .zip(c_br.iter())
+        .zip(arc_length_m.iter());
+    let next = positions_r_m
+        .iter()
+        .zip(c_br.iter())
+        .zip(arc_length_m.iter())
+        .skip(1);
+    for (o, (((ra, ca), sa), ((rb, cb), sb))) in out.iter_mut().zip(nodes.zip(next)) {
+        *o = StripGeometry::from_nodes(ra, ca, *sa, rb, cb, *sb).ok_or(ModelError::InvalidInput)?;
+    }
+    Ok(())
+}
+
 /// Why [`RigidAircraft::from_root_frame`] refused its input.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ModelError {
@@ -677,6 +760,103 @@ impl<T: Real, const NS: usize> RigidAircraft<T, NS> {
         })
     }
 
+    /// Build from the deformed geometry and externally computed mass properties (e.g.
+    /// `mean_axis::MeanAxisOutputs`: `mass_kg`, `cg_r_m`, `inertia_cg_ma_kg_m2`,
+    /// `inertia_cg_dot_ma_kg_m2_s`, `c_rm`ᵀ as `c_ma_r`). Strip and engine geometry are taken
+    /// relative to `mass.cg_r_m` and rotated with `c_ma_r` = C^{MA R}; only the aerodynamic part
+    /// of `section` (chord, reference axis, coefficients) is used.
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_root_frame_with_mass(
+        strips: &[StripGeometry<T>; NS],
+        section: &SectionProperties<T>,
+        engines: &[EngineGeometry<T>; ENGINE_COUNT],
+        mass: &MassProperties<T>,
+        c_ma_r: &Matrix3<T>,
+        air_density_kg_m3: T,
+        gravity_m_s2: T,
+    ) -> Result<Self, ModelError> {
+        if NS == 0 || NS > MAX_STRIPS {
+            return Err(ModelError::BadStripCount);
+        }
+        let zero = T::zero();
+        let positive = |x: T| x.is_finite_real() && x > zero;
+        let ok = positive(mass.mass_kg)
+            && finite3(&mass.cg_r_m)
+            && mass.inertia_cg_ma_kg_m2.iter().all(|x| x.is_finite_real())
+            && mass
+                .inertia_rate_ma_kg_m2_s
+                .iter()
+                .all(|x| x.is_finite_real())
+            && positive(section.chord_m)
+            && section.reference_axis_chord_fraction.is_finite_real()
+            && positive(air_density_kg_m3)
+            && gravity_m_s2.is_finite_real()
+            && c_ma_r.iter().all(|x| x.is_finite_real())
+            && strips.iter().all(|s| {
+                finite3(&s.position_r_m)
+                    && s.c_b_r.iter().all(|x| x.is_finite_real())
+                    && positive(s.span_m)
+                    && s.arc_length_m.is_finite_real()
+            })
+            && engines.iter().all(|e| {
+                finite3(&e.position_r_m)
+                    && finite3(&e.thrust_axis_r)
+                    && e.thrust_axis_r.norm() > zero
+            });
+        if !ok {
+            return Err(ModelError::InvalidInput);
+        }
+        let inertia = mass.inertia_cg_ma_kg_m2;
+        let det = inertia.determinant();
+        let scale = inertia.norm();
+        let well_conditioned = det > T::cast_f64(1e-12) * scale * scale * scale;
+        if !well_conditioned {
+            return Err(ModelError::SingularInertia);
+        }
+        let cg_r = mass.cg_r_m;
+        let c_r_ma = c_ma_r.transpose();
+        let mut out_strips = [Strip::default(); NS];
+        for (o, s) in out_strips.iter_mut().zip(strips.iter()) {
+            *o = Strip {
+                position_ma_m: c_ma_r * (s.position_r_m - cg_r),
+                c_b_ma: s.c_b_r * c_r_ma,
+                span_m: s.span_m,
+                chord_m: section.chord_m,
+                reference_axis_chord_fraction: section.reference_axis_chord_fraction,
+                aero: section.aero,
+                flap: FlapSection::from_arc_length(s.arc_length_m),
+            };
+        }
+        let mut out_engines = [Engine::default(); ENGINE_COUNT];
+        for (o, e) in out_engines.iter_mut().zip(engines.iter()) {
+            *o = Engine {
+                position_ma_m: c_ma_r * (e.position_r_m - cg_r),
+                thrust_axis_ma: c_ma_r * e.thrust_axis_r.normalize(),
+            };
+        }
+        Ok(Self {
+            strips: out_strips,
+            engines: out_engines,
+            mass_kg: mass.mass_kg,
+            inertia_cg_ma_kg_m2: inertia,
+            inertia_rate_ma_kg_m2_s: mass.inertia_rate_ma_kg_m2_s,
+            air_density_kg_m3,
+            gravity_m_s2,
+            cg_r_m: cg_r,
+            c_ma_r: *c_ma_r,
+        })
+    }
+
+    /// The mass properties of this description (for [`Self::from_root_frame_with_mass`]).
+    pub fn mass_properties(&self) -> MassProperties<T> {
+        MassProperties {
+            mass_kg: self.mass_kg,
+            cg_r_m: self.cg_r_m,
+            inertia_cg_ma_kg_m2: self.inertia_cg_ma_kg_m2,
+            inertia_rate_ma_kg_m2_s: self.inertia_rate_ma_kg_m2_s,
+        }
+    }
+
     /// Weight m g (N).
     pub fn weight_n(&self) -> T {
         self.mass_kg * self.gravity_m_s2
@@ -790,6 +970,54 @@ mod tests {
         // Yaw inertia ≈ μ b³/12 + payload-free: slender-beam value within 2 %.
         let izz_est = 8.929 * 73.152f64.powi(3) / 12.0;
         assert!((i.m33 / izz_est - 1.0).abs() < 0.05, "{}", i.m33 / izz_est);
+    }
+
+    #[test]
+    fn strips_from_nodes_and_external_mass_reproduce_the_builder() {
+        use super::seed::seed_reference_line;
+        const NS: usize = 24;
+        let ac = seed_aircraft::<f64, NS>(45.35, 0.0).unwrap();
+        // Nodes at the strip boundaries (kinks fall on nodes); node frames as a shape
+        // reconstruction gives them (a kink node carries the inboard frame).
+        let ds = 73.152 / NS as f64;
+        let mut pos = [Vector3::zeros(); NS + 1];
+        let mut frames = [Matrix3::identity(); NS + 1];
+        let mut arc = [0.0; NS + 1];
+        for i in 0..=NS {
+            let s = -36.576 + ds * i as f64;
+            let inboard = s - s.signum() * 1e-9;
+            pos[i] = seed_reference_line(s, 0.0).0;
+            frames[i] = seed_reference_line(inboard, 0.0).1;
+            arc[i] = s;
+        }
+        let mut strips = [StripGeometry::default(); NS];
+        strips_from_nodes(&pos, &frames, &arc, &mut strips).unwrap();
+        let section = SectionProperties {
+            chord_m: 2.4384,
+            reference_axis_chord_fraction: 0.25,
+            aero: AeroCoefficients::seed(),
+            ..Default::default()
+        };
+        let engines = core::array::from_fn(|k| EngineGeometry {
+            position_r_m: ac.c_ma_r.transpose() * ac.engines[k].position_ma_m + ac.cg_r_m,
+            thrust_axis_r: Vector3::y(),
+        });
+        let ac2 = RigidAircraft::<f64, NS>::from_root_frame_with_mass(
+            &strips,
+            &section,
+            &engines,
+            &ac.mass_properties(),
+            &Matrix3::identity(),
+            1.225,
+            9.80665,
+        )
+        .unwrap();
+        for (a, b) in ac.strips.iter().zip(ac2.strips.iter()) {
+            assert!((a.position_ma_m - b.position_ma_m).norm() < 1e-9);
+            assert!((a.c_b_ma - b.c_b_ma).norm() < 1e-9);
+            assert!((a.span_m - b.span_m).abs() < 1e-9 && a.flap == b.flap);
+        }
+        assert!(strips_from_nodes(&pos, &frames, &arc, &mut strips[..3]).is_err());
     }
 
     #[test]
