@@ -863,3 +863,85 @@ fn polyline_from_far_away() {
     assert!(fallback > 100);
     assert!(out.cross_track_m.abs() < 1e-2);
 }
+
+/// Recorder callback of the lagged simulation: (t, [x, y, chi, a], output).
+type LagRecorder<'a> = dyn FnMut(f64, &[f64; 4], &GuidanceOutput<f64>) + 'a;
+
+/// Time-scale separation (paper §IV.B): with the lateral acceleration delivered through a
+/// first-order lag of 2 s (the inner loops' time scale) and the guidance sampled at 10 Hz with
+/// zero-order hold, the straight-line capture is still the designed second-order response
+/// (ζ, ω_n within 3 %), and a 3048-m circle is still captured.
+#[test]
+fn guidance_with_inner_loop_lag_and_sampling() {
+    let tau = 2.0;
+    let dt = 0.1;
+    // State: x, y, chi, achieved lateral acceleration a.
+    let run = |g: &mut L1Guidance<f64, 4>, s0: [f64; 4], steps: usize, rec: &mut LagRecorder| {
+        let mut s = s0;
+        for i in 0..steps {
+            let out = g.update(
+                &Vector3::new(s[0], s[1], 0.0),
+                &Vector3::new(V * s[2].sin(), V * s[2].cos(), 0.0),
+                0.0,
+            );
+            rec(i as f64 * dt, &s, &out);
+            let a_cmd = out.accel_lateral_m_s2;
+            let f = |s: &[f64; 4]| {
+                [
+                    V * s[2].sin(),
+                    V * s[2].cos(),
+                    s[3] / V,
+                    (a_cmd - s[3]) / tau,
+                ]
+            };
+            let add = |s: &[f64; 4], k: &[f64; 4], h: f64| {
+                let mut o = *s;
+                for j in 0..4 {
+                    o[j] += h * k[j];
+                }
+                o
+            };
+            let k1 = f(&s);
+            let k2 = f(&add(&s, &k1, dt / 2.0));
+            let k3 = f(&add(&s, &k2, dt / 2.0));
+            let k4 = f(&add(&s, &k3, dt));
+            for j in 0..4 {
+                s[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+            }
+        }
+    };
+    // Line capture from 10 m: overshoot and peak time -> zeta, omega_n.
+    let mut g = line_guidance::<f64>();
+    let mut ys = Vec::new();
+    run(&mut g, [10.0, 0.0, 0.0, 0.0], 12_000, &mut |_, s, _| {
+        ys.push(s[0])
+    });
+    let (imin, ymin) = ys
+        .iter()
+        .copied()
+        .enumerate()
+        .min_by(|a, b| a.1.partial_cmp(&b.1).expect("finite"))
+        .expect("samples");
+    let t_p = imin as f64 * dt;
+    let ln_m = (-ymin / 10.0).ln();
+    let zeta = -ln_m / (std::f64::consts::PI.powi(2) + ln_m * ln_m).sqrt();
+    let omega_n = std::f64::consts::PI / t_p / (1.0 - zeta * zeta).sqrt();
+    let omega_ref = std::f64::consts::SQRT_2 * V / L1;
+    println!(
+        "lag 2 s + 10 Hz ZOH: zeta {zeta:.4} (design 0.7071), omega_n {omega_n:.5e} (design {omega_ref:.5e})"
+    );
+    assert!(
+        (zeta - std::f64::consts::FRAC_1_SQRT_2).abs() < 0.03 * std::f64::consts::FRAC_1_SQRT_2
+    );
+    assert!((omega_n - omega_ref).abs() < 0.03 * omega_ref);
+    // Circle capture from 500 m outside, lag included (a starts at 0).
+    let mut g = circle_guidance::<f64>(3048.0 + 500.0, 0.0, 3048.0, TurnDirection::Clockwise);
+    let mut late: f64 = 0.0;
+    run(&mut g, [0.0, 0.0, 0.0, 0.0], 40_000, &mut |t, _, out| {
+        if t > 3000.0 {
+            late = late.max(out.delta_r_m.abs());
+        }
+    });
+    println!("lag 2 s: circle R=3048 from 500 m outside, max |dR| after 3000 s {late:.2e} m");
+    assert!(late < 1e-2);
+}
