@@ -42,7 +42,8 @@
 
 use crate::Real;
 use crate::kinematics::{
-    Euler312, EulerStatus, euler_312_from_dcm_with_psi, exp_so3, log_so3, reorthonormalize, skew,
+    Euler312, Euler312Rates, EulerStatus, euler_312_from_dcm_with_psi, euler_rates_from_omega,
+    exp_so3, log_so3, reorthonormalize, skew,
 };
 use crate::shape::{NodeShape, ShapeEstimator, ShapeStatus};
 use nalgebra::{Matrix3, Matrix4, SymmetricEigen, Vector3};
@@ -359,6 +360,9 @@ pub struct MeanAxisOutputs<T> {
     pub c_mi: Matrix3<T>,
     /// Mean-axis 3-1-2 Euler angles (psi_mi, theta_mi, phi_mi).
     pub euler_ma: Euler312<T>,
+    /// Their rates from Ω_M by the inverse of Eq. 18 (bounded in gimbal lock, see
+    /// [`crate::kinematics::euler_rates_from_omega`]).
+    pub euler_rates_ma: Euler312Rates<T>,
     /// Inertial position of the cg (m).
     pub position_cg_i_m: Vector3<T>,
     /// Inertial velocity of the cg, I components (m/s).
@@ -435,6 +439,7 @@ impl<T: Real> Default for MeanAxisOutputs<T> {
             c_rm_buckens: Matrix3::identity(),
             c_mi: Matrix3::identity(),
             euler_ma: Euler312::default(),
+            euler_rates_ma: Euler312Rates::default(),
             position_cg_i_m: z,
             velocity_cg_i_m_s: z,
             velocity_cg_ma_m_s: z,
@@ -910,6 +915,11 @@ impl<T: Real, const NN: usize, const NM: usize> MeanAxisEstimator<T, NN, NM> {
         o.c_rm = c_rm;
         o.c_mi = c_mi;
         o.euler_ma = euler;
+        let (rates, rate_status) = euler_rates_from_omega(&euler, &(c_mr * omega_m));
+        o.euler_rates_ma = rates;
+        if rate_status == EulerStatus::GimbalLock {
+            status.euler = EulerStatus::GimbalLock;
+        }
         o.position_cg_i_m = root.position_i_m + c_ir * cg;
         o.velocity_cg_i_m_s = c_ir * v_cg;
         o.velocity_cg_ma_m_s = c_mr * v_cg;

@@ -226,6 +226,9 @@ fn rigid_motion_gives_body_rate_and_rigid_cg_velocity() {
         assert!(o.relative_momentum_r_kg_m_s.norm() < 1e-9);
         assert!(o.relative_angular_momentum_r_kg_m2_s.norm() < 1e-8);
         assert!(o.inertia_cg_dot_r_kg_m2_s.norm() < 1e-8);
+        // Euler rates of the mean axes reproduce Ω_M through Eq. 18.
+        let back = fcs_core::kinematics::omega_from_euler_rates(&o.euler_ma, &o.euler_rates_ma);
+        assert!((back - o.omega_ma_ma_rad_s).norm() < 1e-14);
         // H = I Ω for a rigid body (with the own inertias).
         assert!((o.angular_momentum_cg_r_kg_m2_s - o.inertia_cg_r_kg_m2 * omega).norm() < 1e-8);
     }
