@@ -125,7 +125,10 @@ impl<T: Debug + Copy + ZeroCopySend + 'static> ServicePair<T> {
             publisher,
             notifier,
             services: self,
+            lossless: !qos.safe_overflow,
+            send_guard: qos.send_guard,
             sent: 0,
+            shortfalls: 0,
         })
     }
 
@@ -162,7 +165,10 @@ pub struct ChannelPublisher<T: Debug + Copy + ZeroCopySend + 'static> {
     publisher: Publisher<IpcService, T, ()>,
     notifier: Notifier<IpcService>,
     services: ServicePair<T>,
+    lossless: bool,
+    send_guard: Duration,
     sent: u64,
+    shortfalls: u64,
 }
 
 impl<T: Debug + Copy + ZeroCopySend + 'static> ChannelPublisher<T> {
@@ -170,8 +176,41 @@ impl<T: Debug + Copy + ZeroCopySend + 'static> ChannelPublisher<T> {
     /// their listeners. Returns the number of subscribers that received it.
     ///
     /// Without safe overflow a full subscriber buffer blocks for up to the channel's
-    /// `send_guard` and then fails with [`TransportError::Send`].
+    /// `send_guard` and then fails with [`TransportError::Send`]. iceoryx2 does not block for a
+    /// subscriber that has registered but not yet attached to this publisher's connection (it
+    /// attaches on its next receive): once that subscriber's buffer is full, samples for it are
+    /// discarded. When such a sample reached no subscriber at all, this retries it (waking the
+    /// subscriber, sleeping 100 µs between attempts, at most `send_guard`), so a lossless
+    /// channel with one subscriber never loses a sample; a sample that reached only some of
+    /// several subscribers is counted in [`shortfalls`](Self::shortfalls).
     pub fn send(&mut self, value: &T) -> Result<usize, TransportError> {
+        let mut delivered = self.send_once(value)?;
+        if !self.lossless {
+            self.sent = self.sent.saturating_add(1);
+            return Ok(delivered);
+        }
+        let start = Instant::now();
+        while delivered == 0 && self.subscriber_count() > 0 {
+            if start.elapsed() >= self.send_guard {
+                return Err(TransportError::Send {
+                    service: self.services.name.clone(),
+                    detail: std::format!(
+                        "no subscriber took the sample within {:?} (not attached, buffer full)",
+                        self.send_guard
+                    ),
+                });
+            }
+            std::thread::sleep(Duration::from_micros(100));
+            delivered = self.send_once(value)?;
+        }
+        if delivered < self.subscriber_count() {
+            self.shortfalls = self.shortfalls.saturating_add(1);
+        }
+        self.sent = self.sent.saturating_add(1);
+        Ok(delivered)
+    }
+
+    fn send_once(&mut self, value: &T) -> Result<usize, TransportError> {
         let delivered = self
             .publisher
             .send_copy(*value)
@@ -180,13 +219,18 @@ impl<T: Debug + Copy + ZeroCopySend + 'static> ChannelPublisher<T> {
                 detail: std::format!("{e:?}"),
             })?;
         // The sample is in the subscribers' buffers before the notification goes out, so a
-        // woken subscriber always finds it.
+        // woken subscriber always finds it (and a not yet attached one attaches).
         self.notifier.notify().map_err(|e| TransportError::Send {
             service: self.services.name.clone(),
             detail: std::format!("notify: {e:?}"),
         })?;
-        self.sent = self.sent.saturating_add(1);
         Ok(delivered)
+    }
+
+    /// Lossless sends that reached fewer subscribers than were registered afterwards (a
+    /// subscriber that joined meanwhile, or one not yet attached whose buffer was full).
+    pub fn shortfalls(&self) -> u64 {
+        self.shortfalls
     }
 
     /// Connect newly arrived subscribers and hand them the history (done implicitly by every
