@@ -333,6 +333,56 @@ pub struct ControlJacobian<T: Real> {
     pub moment_ma: Matrix3x4<T>,
 }
 
+/// ∂f_b/∂v_b of the strip force (B components, N per m/s); only the 2-3 block is non-zero
+/// (the spanwise velocity is ignored). Zero at zero section speed, where α is undefined.
+fn strip_force_velocity_jacobian<T: Real>(
+    strip: &Strip<T>,
+    v_b: &Vector3<T>,
+    delta: T,
+    rho: T,
+) -> Matrix3<T> {
+    let a = &strip.aero;
+    let (v2, v3) = (v_b.y, v_b.z);
+    let u2 = v2 * v2 + v3 * v3;
+    let z = T::zero();
+    let moving = u2 > z;
+    if !moving {
+        return Matrix3::zeros();
+    }
+    let u = u2.sqrt();
+    let k = T::cast_f64(0.5) * rho * strip.chord_m * strip.span_m;
+    let cl = a.cl0 + a.cl_alpha_per_rad * (-v3).atan2(v2) + a.cl_delta_per_rad * delta;
+    let (cla, cd) = (a.cl_alpha_per_rad, a.cd0);
+    // f2 = k u (−CL v3 − CD v2), f3 = k u (CL v2 − CD v3); ∂u/∂v = v/u, ∂α/∂v2 = v3/u²,
+    // ∂α/∂v3 = −v2/u².
+    let g2 = cl * v3 + cd * v2;
+    let g3 = cl * v2 - cd * v3;
+    let d22 = k * (-(v2 / u) * g2 - cla * v3 * v3 / u - cd * u);
+    let d23 = k * (-(v3 / u) * g2 + cla * v2 * v3 / u - cl * u);
+    let d32 = k * ((v2 / u) * g3 + cla * v2 * v3 / u + cl * u);
+    let d33 = k * ((v3 / u) * g3 - cla * v2 * v2 / u - cd * u);
+    Matrix3::new(z, z, z, z, d22, d23, z, d32, d33)
+}
+
+/// ∂F/∂V_cg (MA components, N per m/s): derivative of the total aerodynamic force with respect
+/// to the cg velocity at fixed Ω_M and controls (thrust and gravity do not depend on V_cg).
+/// Analytic, from the strip formulas of [`forces_and_moments`].
+pub fn force_velocity_jacobian<T: Real, const NS: usize>(
+    ac: &RigidAircraft<T, NS>,
+    motion: &Motion<T>,
+    controls: &Controls<T>,
+) -> Matrix3<T> {
+    let mut j = Matrix3::zeros();
+    for strip in ac.strips.iter() {
+        let v_ma = motion.velocity_ma_m_s + motion.omega_ma_rad_s.cross(&strip.position_ma_m);
+        let v_b = strip.c_b_ma * v_ma;
+        let delta = section_deflection(strip.flap, controls);
+        let jb = strip_force_velocity_jacobian(strip, &v_b, delta, ac.air_density_kg_m3);
+        j += strip.c_b_ma.transpose() * jb * strip.c_b_ma;
+    }
+    j
+}
+
 /// Analytic control Jacobian for the given motion (see [`ControlJacobian`]).
 pub fn control_jacobian<T: Real, const NS: usize>(
     ac: &RigidAircraft<T, NS>,
@@ -1018,6 +1068,43 @@ mod tests {
             assert!((a.span_m - b.span_m).abs() < 1e-9 && a.flap == b.flap);
         }
         assert!(strips_from_nodes(&pos, &frames, &arc, &mut strips[..3]).is_err());
+    }
+
+    #[test]
+    fn force_velocity_jacobian_matches_central_differences() {
+        let ac = seed_aircraft::<f64, 24>(45.35, 0.004).unwrap();
+        let m = motion(
+            Vector3::new(0.5, 12.0, -0.8),
+            Vector3::new(0.01, -0.003, 0.002),
+        );
+        let u = Controls {
+            thrust_n: 30.0,
+            delta_thrust_n: 1.0,
+            elevator_rad: 0.1,
+            aileron_rad: 0.02,
+        };
+        let j = force_velocity_jacobian(&ac, &m, &u);
+        let h = 1e-5;
+        for k in 0..3 {
+            let mut e = Vector3::zeros();
+            e[k] = h;
+            let mp = Motion {
+                velocity_ma_m_s: m.velocity_ma_m_s + e,
+                ..m
+            };
+            let mm = Motion {
+                velocity_ma_m_s: m.velocity_ma_m_s - e,
+                ..m
+            };
+            let fd = (forces_and_moments(&ac, &mp, &u).force_ma_n
+                - forces_and_moments(&ac, &mm, &u).force_ma_n)
+                / (2.0 * h);
+            let col = j.column(k).into_owned();
+            assert!(
+                (fd - col).norm() < 1e-6 * j.norm(),
+                "column {k}: {fd} vs {col}"
+            );
+        }
     }
 
     #[test]
