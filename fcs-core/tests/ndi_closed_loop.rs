@@ -183,11 +183,26 @@ fn pitch_step_follows_second_order_law_f64_f32() {
     assert!(e32 < 0.005 * 0.02, "{e32}");
 }
 
-/// Full loop: L1 guidance on the +Y line, altitude law, NDI. Climb by `dh`. Returns
-/// (max |h − h_c (1 − e^{−t/100})| for t ≥ 60 s, final |h − h_c|, max Newton iterations).
-fn climb<T: Real>(dh: f64, t_end: f64) -> (f64, f64, u8) {
-    let plant = seed_aircraft::<f64, NS>(45.35, 0.0).unwrap();
-    let ctrl_ac = seed_aircraft::<T, NS>(c(45.35), T::zero()).unwrap();
+/// What a climb run measured.
+struct ClimbResult {
+    /// max |h − h_c (1 − e^{−t/100})| for t ≥ 60 s (m).
+    err_max: f64,
+    /// |h(t_end) − h_c| (m).
+    final_err: f64,
+    /// Largest Newton iteration count.
+    it_max: u8,
+    /// Thrust jump of the first step over trim (N).
+    thrust_jump: f64,
+    /// max |θ − θ_trim| (rad) and |θ(t_end) − θ_trim| (rad).
+    theta_dev_max: f64,
+    theta_dev_final: f64,
+}
+
+/// Full loop: L1 guidance on the +Y line, altitude law, NDI. Climb by `dh` with payload
+/// `payload_kg` on the frozen shape with U-bend `bend`.
+fn climb<T: Real>(dh: f64, t_end: f64, payload_kg: f64, bend: f64) -> ClimbResult {
+    let plant = seed_aircraft::<f64, NS>(payload_kg, bend).unwrap();
+    let ctrl_ac = seed_aircraft::<T, NS>(c(payload_kg), c(bend)).unwrap();
     let tr = trim_level_flight(&plant, V, 20);
     let mut guid = L1Guidance::<f64, 2>::new(
         GuidanceConfig::seed(),
@@ -195,15 +210,24 @@ fn climb<T: Real>(dh: f64, t_end: f64) -> (f64, f64, u8) {
     );
     let mut ctrl = NdiController::new(NdiConfig::<T>::seed(), memory::<T>(&tr));
     let mut s = trimmed_state(&tr);
-    let mut err_max = 0.0f64;
-    let mut it_max = 0u8;
+    let mut r = ClimbResult {
+        err_max: 0.0,
+        final_err: 0.0,
+        it_max: 0,
+        thrust_jump: 0.0,
+        theta_dev_max: 0.0,
+        theta_dev_final: 0.0,
+    };
     let steps = (t_end / DT) as usize;
     for k in 0..steps {
         let t = k as f64 * DT;
         let h = s.position_i_m.z;
         if t >= 60.0 {
-            err_max = err_max.max((h - dh * (1.0 - (-t / 100.0).exp())).abs());
+            r.err_max = r.err_max.max((h - dh * (1.0 - (-t / 100.0).exp())).abs());
         }
+        r.theta_dev_max = r
+            .theta_dev_max
+            .max((s.euler.theta_rad - tr.theta_rad).abs());
         let g = guid.update(&s.position_i_m, &s.velocity_i_m_s(), dh);
         let (gamma_c, _) = altitude_command(&guid.config, dh, h);
         let out = ctrl.update(
@@ -215,24 +239,47 @@ fn climb<T: Real>(dh: f64, t_end: f64) -> (f64, f64, u8) {
             "t={t}: {:?}",
             out.flags
         );
-        it_max = it_max.max(out.newton_iterations);
+        if k == 0 {
+            r.thrust_jump = out.controls.thrust_n.as_f64() - tr.controls.thrust_n;
+        }
+        r.it_max = r.it_max.max(out.newton_iterations);
         s = rk4(&plant, &s, &controls_f64(&out.controls), DT);
     }
-    (err_max, (s.position_i_m.z - dh).abs(), it_max)
+    r.final_err = (s.position_i_m.z - dh).abs();
+    r.theta_dev_final = (s.euler.theta_rad - tr.theta_rad).abs();
+    r
 }
 
 #[test]
 fn climb_follows_first_order_altitude_law_f64_f32() {
     let dh = 12.19;
-    let (e64, f64_final, it64) = climb::<f64>(dh, 500.0);
-    let (e32, f32_final, it32) = climb::<f32>(dh, 500.0);
-    println!(
-        "climb 12.19 m: max |h - h_c(1-e^-t/100)| (t>=60 s) f64 {e64:.3} m, f32 {e32:.3} m; \
-         |h(500) - h_c| f64 {f64_final:.4} m, f32 {f32_final:.4} m; max Newton it f64 {it64}, f32 {it32}"
-    );
-    assert!(e64 < 0.05 * dh && e32 < 0.05 * dh);
-    assert!(f64_final < 0.02 * dh && f32_final < 0.02 * dh);
-    assert!(it64 <= 3 && it32 <= 4);
+    let w_light = seed_aircraft::<f64, NS>(45.35, 0.0).unwrap().weight_n();
+    for (payload, bend) in [(45.35, 0.0), (181.4, 0.01)] {
+        let a = climb::<f64>(dh, 500.0, payload, bend);
+        let b = climb::<f32>(dh, 500.0, payload, bend);
+        println!(
+            "climb 12.19 m, payload {payload} kg, U {bend}: max |h - h_c(1-e^-t/100)| (t>=60 s) f64 {:.3} m, f32 {:.3} m; \
+             |h(500) - h_c| f64 {:.4} m, f32 {:.4} m; thrust jump {:.3} N; max |theta - theta_trim| {:.5} rad, at 500 s {:.2e}; \
+             max Newton it f64 {}, f32 {}",
+            a.err_max,
+            b.err_max,
+            a.final_err,
+            b.final_err,
+            a.thrust_jump,
+            a.theta_dev_max,
+            a.theta_dev_final,
+            a.it_max,
+            b.it_max
+        );
+        assert!(a.err_max < 0.05 * dh && b.err_max < 0.05 * dh);
+        assert!(a.final_err < 0.02 * dh && b.final_err < 0.02 * dh);
+        assert!(a.it_max <= 3 && b.it_max <= 4);
+        // Thrust jumps at t = 0 by about W sin(γ_c(0)) / 5, γ_c(0) = h_c / L_h = 0.01 rad.
+        let jump = seed_aircraft::<f64, NS>(payload, bend).unwrap().weight_n() * 0.01 / 5.0;
+        assert!((a.thrust_jump - jump).abs() < 0.05 * jump && jump > 0.9 * w_light * 0.01 / 5.0);
+        // Pitch is perturbed during the climb and returns to its trim value.
+        assert!(a.theta_dev_max > 0.002 && a.theta_dev_final < 0.1 * a.theta_dev_max);
+    }
 }
 
 /// Circle R centred at (R, 0) from the origin flying +Y, altitude held at 0.
