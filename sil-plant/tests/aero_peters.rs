@@ -116,12 +116,16 @@ fn finite_state_matches_reference_table() {
 fn n8_within_0p01_of_theodorsen() {
     let p = PetersInflow::new(8);
     let mut worst: f64 = 0.0;
-    for i in 0..=95 {
-        let k = 0.05 + 0.01 * i as f64;
+    let mut k_worst = 0.0;
+    for i in 0..=950 {
+        let k = 0.05 + 0.001 * i as f64;
         let e = (p.lift_deficiency(k) - theodorsen_exact(k)).norm();
-        worst = worst.max(e);
+        if e > worst {
+            worst = e;
+            k_worst = k;
+        }
     }
-    println!("N = 8: max |C_approx - C_exact| on k in [0.05, 1] = {worst:.5}");
+    println!("N = 8: max |C_approx - C_exact| on k in [0.05, 1] = {worst:.5} at k = {k_worst:.3}");
     assert!(worst < 0.01, "worst error {worst}");
 }
 
