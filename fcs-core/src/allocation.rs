@@ -91,6 +91,18 @@ pub struct ControlDemand<T> {
     pub aileron_rad: T,
 }
 
+impl<T: Real> From<crate::model::Controls<T>> for ControlDemand<T> {
+    /// The inversion's controls (`ndi::NdiOutput::controls`), field by field.
+    fn from(c: crate::model::Controls<T>) -> Self {
+        Self {
+            thrust_common_n: c.thrust_n,
+            delta_thrust_n: c.delta_thrust_n,
+            elevator_rad: c.elevator_rad,
+            aileron_rad: c.aileron_rad,
+        }
+    }
+}
+
 impl<T: Real> ControlDemand<T> {
     /// True if all four components are finite.
     pub fn is_finite(&self) -> bool {
@@ -184,13 +196,14 @@ pub enum AllocationConfigError {
 }
 
 impl<T: Real> AllocationConfig<T> {
-    /// Project values for the seed vehicle (choices; the paper states no limits): `T_max = 150 N`
-    /// per engine (4× the 37.4-N trim thrust of reference §1.5), `δ_max = 0.35 rad` (20°),
+    /// Project values for the seed vehicle (choices; the paper states no limits): `T_max = 200 N`
+    /// per engine (≈ 5× the 37.4-N trim thrust of reference §1.5, equal to the inversion's
+    /// `ndi::NdiConfig::seed` bound on `T`), `δ_max = 0.35 rad` (20°),
     /// aileron reserve 0.05 rad, no rate limits, trim thrust 37.4 N, trim elevator 0.1 rad
     /// (≈ 5.8°, reference §1.5; the runner should overwrite both trims with the plant's trim).
     pub fn seed() -> Self {
         Self {
-            thrust_max_n: T::cast_f64(150.0),
+            thrust_max_n: T::cast_f64(200.0),
             flap_limit_rad: T::cast_f64(0.35),
             aileron_reserve_rad: T::cast_f64(0.05),
             thrust_rate_limit_n_per_step: None,
@@ -610,6 +623,26 @@ mod tests {
         assert_eq!(clip(f64::NAN, -1.0, 1.0), (-1.0, true));
         assert_eq!(clip(0.5f64, -1.0, 1.0), (0.5, false));
         assert_eq!(clip(2.0f32, -1.0, 1.0), (1.0, true));
+    }
+
+    #[test]
+    fn controls_convert_field_by_field() {
+        let c = crate::model::Controls {
+            thrust_n: 1.0f64,
+            delta_thrust_n: 2.0,
+            elevator_rad: 3.0,
+            aileron_rad: 4.0,
+        };
+        let d = ControlDemand::from(c);
+        assert_eq!(
+            (
+                d.thrust_common_n,
+                d.delta_thrust_n,
+                d.elevator_rad,
+                d.aileron_rad
+            ),
+            (1.0, 2.0, 3.0, 4.0)
+        );
     }
 
     #[test]

@@ -827,15 +827,16 @@ pub struct SafeModeConfig<T> {
 }
 
 impl<T: Real> SafeModeConfig<T> {
-    /// `K_φ = 1`, `K_p = 1 s`, `|δa| ≤ 0.1 rad`. With the seed wing's strong roll damping
-    /// (roll time constant ≈ 0.1 s, steady roll rate ≈ 0.08 rad/s per rad of aileron, estimated
-    /// by strip theory in `docs/theory/controller-health.md`) this levels the wing with a time
-    /// constant of roughly 10 s.
+    /// `K_φ = 2`, `K_p = 0.5 s`, `|δa| ≤ 0.2 rad` (project choices). Strip theory for the seed
+    /// wing (`docs/theory/controller-health.md`, "Safe-mode law") gives a roll inertia of
+    /// 2.9e5 kg m², roll damping 3.7e6 N m s and aileron moment 3.0e5 N m/rad: the roll mode is
+    /// first order (0.08 s) and this law levels the wing with a time constant ≈ 6.5 s, at most
+    /// 0.015 rad/s of roll rate while the aileron is limited.
     pub fn seed() -> Self {
         Self {
-            roll_gain: T::one(),
-            roll_rate_gain_s: T::one(),
-            aileron_limit_rad: T::cast_f64(0.1),
+            roll_gain: T::cast_f64(2.0),
+            roll_rate_gain_s: T::cast_f64(0.5),
+            aileron_limit_rad: T::cast_f64(0.2),
         }
     }
 
