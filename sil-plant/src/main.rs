@@ -288,8 +288,8 @@ fn bench(steps: usize) -> Result<(), String> {
         "free-free seed wing, gravity, rigid velocity 12.192 m/s + roll/yaw rates, h = 0.01 s"
     );
     println!(
-        "{:>9} {:>9} {:>16} {:>14} {:>12}",
-        "elements", "unknowns", "jacobian+LU [us]", "step [us]", "Newton/step"
+        "{:>9} {:>9} {:>16} {:>14} {:>12} {:>14}",
+        "elements", "unknowns", "jacobian+LU [us]", "step [us]", "Newton/step", "Jacobians/step"
     );
     let mut xs = Vec::new();
     let (mut yj, mut ys) = (Vec::new(), Vec::new());
@@ -310,21 +310,30 @@ fn bench(steps: usize) -> Result<(), String> {
         let tj = (0..reps)
             .map(|_| integ.time_jacobian(&m, &s, h, &NoLoads))
             .fold(f64::INFINITY, f64::min);
-        let t0 = std::time::Instant::now();
+        // Best of 5 batches: the build machine is shared, the minimum is the least disturbed.
         let mut its = 0;
-        for _ in 0..steps {
-            its += integ
-                .step(&m, &mut s, h, &NoLoads)
-                .map_err(|e| e.to_string())?;
+        let mut jacs = 0;
+        let mut ts = f64::INFINITY;
+        let batch = steps.div_ceil(5).max(1);
+        for _ in 0..5 {
+            let t0 = std::time::Instant::now();
+            for _ in 0..batch {
+                its += integ
+                    .step(&m, &mut s, h, &NoLoads)
+                    .map_err(|e| e.to_string())?;
+                jacs += integ.last_jacobians;
+            }
+            ts = ts.min(t0.elapsed().as_secs_f64() / batch as f64);
         }
-        let ts = t0.elapsed().as_secs_f64() / steps as f64;
+        let steps = 5 * batch;
         println!(
-            "{:>9} {:>9} {:>16.1} {:>14.1} {:>12.2}",
+            "{:>9} {:>9} {:>16.1} {:>14.1} {:>12.2} {:>14.2}",
             n,
             sil_plant::beam::physics::n_unknowns(m.n_nodes()),
             tj * 1e6,
             ts * 1e6,
-            its as f64 / steps as f64
+            its as f64 / steps as f64,
+            jacs as f64 / steps as f64
         );
         xs.push((n as f64).ln());
         yj.push(tj.ln());

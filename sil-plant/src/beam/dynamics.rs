@@ -28,6 +28,9 @@ pub struct DynamicSettings {
     pub point_load_factor: f64,
     /// Factor on gravity (1 = on).
     pub gravity_factor: f64,
+    /// Rebuild the Jacobian at every Newton iteration (full Newton). When false (default) it is
+    /// built once per step and rebuilt only if the residual falls by less than 10x.
+    pub full_newton: bool,
 }
 
 impl Default for DynamicSettings {
@@ -37,6 +40,7 @@ impl Default for DynamicSettings {
             tolerance: 1e-12,
             point_load_factor: 1.0,
             gravity_factor: 1.0,
+            full_newton: false,
         }
     }
 }
@@ -173,6 +177,8 @@ pub struct Integrator {
     h0: Vec<Vector3<f64>>,
     /// Newton iterations of the last step.
     pub last_iterations: usize,
+    /// Jacobian evaluations (assembly + LU) of the last step.
+    pub last_jacobians: usize,
 }
 
 impl Integrator {
@@ -188,6 +194,7 @@ impl Integrator {
             p0: vec![Vector3::zeros(); nn],
             h0: vec![Vector3::zeros(); nn],
             last_iterations: 0,
+            last_jacobians: 0,
         }
     }
 
@@ -218,6 +225,8 @@ impl Integrator {
         let mut res = f64::INFINITY;
         let mut converged = false;
         let mut iters = 0;
+        let mut have_jac = false;
+        self.last_jacobians = 0;
         for it in 0..=self.settings.max_iterations {
             {
                 let p = StepProblem {
@@ -241,14 +250,19 @@ impl Integrator {
                     iters = it;
                     break;
                 }
+                let slow = r > 0.1 * res;
                 res = r;
                 if !r.is_finite() || it == self.settings.max_iterations {
                     break;
                 }
-                physics::assemble_jacobian(model, &p, loads, &mut self.ws.jac);
-            }
-            if self.ws.jac.factorize().is_err() {
-                break;
+                if !have_jac || self.settings.full_newton || slow {
+                    physics::assemble_jacobian(model, &p, loads, &mut self.ws.jac);
+                    if self.ws.jac.factorize().is_err() {
+                        break;
+                    }
+                    have_jac = true;
+                    self.last_jacobians += 1;
+                }
             }
             for (s, r) in self.ws.step.iter_mut().zip(&self.ws.residual) {
                 *s = -r;
