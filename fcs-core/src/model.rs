@@ -897,6 +897,59 @@ impl<T: Real, const NS: usize> RigidAircraft<T, NS> {
         })
     }
 
+    /// Glue to the estimators: build from a shape reconstruction (`shape::NodeShape`, node
+    /// arc lengths as in `shape::WingGeometry::node_arc_length_m`) and the mean-axis outputs of
+    /// the same instant (mass, cg, I_cg, İ_cg, C^{RM}). Strip i spans nodes i and i + 1
+    /// ([`strips_from_nodes`]), so `NS` must be `NN − 1`; engine k sits at node
+    /// `engine_nodes[k]` and thrusts along that node's axis 2. Errors: `BadStripCount` if
+    /// `NS + 1 != NN`, `InvalidInput` for an engine index out of range or degenerate data.
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_node_shape<const NN: usize>(
+        shape: &crate::shape::NodeShape<T, NN>,
+        node_arc_length_m: &[T; NN],
+        engine_nodes: &[usize; ENGINE_COUNT],
+        section: &SectionProperties<T>,
+        mean_axis: &crate::mean_axis::MeanAxisOutputs<T>,
+        air_density_kg_m3: T,
+        gravity_m_s2: T,
+    ) -> Result<Self, ModelError> {
+        if NS + 1 != NN {
+            return Err(ModelError::BadStripCount);
+        }
+        let mut strips = [StripGeometry::default(); NS];
+        strips_from_nodes(
+            &shape.position_r_m,
+            &shape.c_br,
+            node_arc_length_m,
+            &mut strips,
+        )?;
+        let mut engines = [EngineGeometry::default(); ENGINE_COUNT];
+        for (e, &idx) in engines.iter_mut().zip(engine_nodes.iter()) {
+            let (Some(r), Some(c)) = (shape.position_r_m.get(idx), shape.c_br.get(idx)) else {
+                return Err(ModelError::InvalidInput);
+            };
+            *e = EngineGeometry {
+                position_r_m: *r,
+                thrust_axis_r: Vector3::new(c.m21, c.m22, c.m23),
+            };
+        }
+        let mass = MassProperties {
+            mass_kg: mean_axis.mass_kg,
+            cg_r_m: mean_axis.cg_r_m,
+            inertia_cg_ma_kg_m2: mean_axis.inertia_cg_ma_kg_m2,
+            inertia_rate_ma_kg_m2_s: mean_axis.inertia_cg_dot_ma_kg_m2_s,
+        };
+        Self::from_root_frame_with_mass(
+            &strips,
+            section,
+            &engines,
+            &mass,
+            &mean_axis.c_rm.transpose(),
+            air_density_kg_m3,
+            gravity_m_s2,
+        )
+    }
+
     /// The mass properties of this description (for [`Self::from_root_frame_with_mass`]).
     pub fn mass_properties(&self) -> MassProperties<T> {
         MassProperties {
@@ -1105,6 +1158,90 @@ mod tests {
                 "column {k}: {fd} vs {col}"
             );
         }
+    }
+
+    #[test]
+    fn from_node_shape_with_mean_axis_outputs_matches_builder() {
+        use super::seed::seed_reference_line;
+        const NS: usize = 24;
+        const NN: usize = NS + 1;
+        let bend = 0.004;
+        let ac = seed_aircraft::<f64, NS>(45.35, bend).unwrap();
+        let ds = 73.152 / NS as f64;
+        let mut shape = crate::shape::NodeShape::<f64, NN>::default();
+        let mut arc = [0.0; NN];
+        let nodes = shape.position_r_m.iter_mut().zip(shape.c_br.iter_mut());
+        for (i, ((p, c), a)) in nodes.zip(arc.iter_mut()).enumerate() {
+            let s = -36.576 + ds * i as f64;
+            *p = seed_reference_line(s, bend).0;
+            *c = seed_reference_line(s - s.signum() * 1e-9, bend).1;
+            *a = s;
+        }
+        let ma = crate::mean_axis::MeanAxisOutputs {
+            mass_kg: ac.mass_kg,
+            cg_r_m: ac.cg_r_m,
+            inertia_cg_ma_kg_m2: ac.inertia_cg_ma_kg_m2,
+            inertia_cg_dot_ma_kg_m2_s: Matrix3::zeros(),
+            c_rm: Matrix3::identity(),
+            ..Default::default()
+        };
+        let section = SectionProperties {
+            chord_m: 2.4384,
+            reference_axis_chord_fraction: 0.25,
+            aero: AeroCoefficients::seed(),
+            ..Default::default()
+        };
+        // Engines at s = 0, ±12.192, ±24.384 m: nodes 4, 8, 12, 16, 20 (ds = 3.048 m).
+        let ac2 = RigidAircraft::<f64, NS>::from_node_shape(
+            &shape,
+            &arc,
+            &[4, 8, 12, 16, 20],
+            &section,
+            &ma,
+            1.225,
+            9.80665,
+        )
+        .unwrap();
+        // Curved segments: chord midpoint vs arc point differ by O(κ ds²); loads agree closely.
+        let m = Motion {
+            velocity_ma_m_s: Vector3::new(0.2, 12.19, -0.6),
+            omega_ma_rad_s: Vector3::new(0.0, 0.001, 0.002),
+            c_ma_i: Matrix3::identity(),
+        };
+        let u = Controls {
+            thrust_n: 32.0,
+            delta_thrust_n: 1.0,
+            elevator_rad: 0.1,
+            aileron_rad: 0.01,
+        };
+        let (l1, l2) = (
+            forces_and_moments(&ac, &m, &u),
+            forces_and_moments(&ac2, &m, &u),
+        );
+        let f = l1.aero_force_ma_n.norm();
+        assert!(
+            (l1.force_ma_n - l2.force_ma_n).norm() < 2e-3 * f,
+            "{} vs {}",
+            l1.force_ma_n,
+            l2.force_ma_n
+        );
+        assert!((l1.moment_ma_n_m - l2.moment_ma_n_m).norm() < 2e-3 * f * 2.4384);
+        for (a, b) in ac.engines.iter().zip(ac2.engines.iter()) {
+            assert!((a.position_ma_m - b.position_ma_m).norm() < 1e-9);
+        }
+        assert_eq!(
+            RigidAircraft::<f64, 23>::from_node_shape(
+                &shape,
+                &arc,
+                &[4, 8, 12, 16, 20],
+                &section,
+                &ma,
+                1.225,
+                9.80665
+            )
+            .err(),
+            Some(ModelError::BadStripCount)
+        );
     }
 
     #[test]

@@ -168,6 +168,22 @@ pub struct NdiInputs<T: Real> {
 }
 
 impl<T: Real> NdiInputs<T> {
+    /// Glue to the estimators and guidance: a_l^d, γ_c and χ from the guidance output; Euler
+    /// angles, V_cg and Ω_M (MA components) from the mean-axis outputs of the same instant.
+    pub fn from_estimates(
+        mean_axis: &crate::mean_axis::MeanAxisOutputs<T>,
+        guidance: &crate::guidance::GuidanceOutput<T>,
+    ) -> Self {
+        Self {
+            accel_lateral_m_s2: guidance.accel_lateral_m_s2,
+            gamma_c_rad: guidance.gamma_c_rad,
+            chi_rad: guidance.chi_rad,
+            euler: mean_axis.euler_ma,
+            velocity_ma_m_s: mean_axis.velocity_cg_ma_m_s,
+            omega_ma_rad_s: mean_axis.omega_ma_ma_rad_s,
+        }
+    }
+
     fn is_finite(&self) -> bool {
         let s = [
             self.accel_lateral_m_s2,
