@@ -9,7 +9,7 @@
 //!    value ^M V_cg = C^{MV} (0, V_c cos γ_c, V_c sin γ_c), C^{MV} = C2(φ) C1(θ) C3(ψ + χ)
 //!    (Eq. 20), gravity uses C^{MI} = C2(φ) C1(θ) C3(ψ), Ω_M is the current value and ΔT, δe, δa
 //!    are held at their previous values (m(V̇ + Ω × V) = F makes the Ω × P term of Eq. 14
-//!    cancel against Eq. 19's Ω × V). Bounded Newton–Raphson (central-difference Jacobian, box
+//!    cancel against Eq. 19's Ω × V). Bounded Newton–Raphson (analytic Jacobian, box
 //!    limits, line search, at most `max_newton_iterations`); if it does not converge the previous
 //!    (T, θ_c, φ_c) are kept and [`NdiFlags::NEWTON_NOT_CONVERGED`] is raised.
 //! 3. **Euler-rate demands** (Eqs. 21-23): φ̇ = K_θ(φ_c − φ), θ̇ = K_θ(θ_c − θ),
