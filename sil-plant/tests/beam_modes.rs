@@ -92,3 +92,53 @@ fn free_free_has_six_rigid_modes_and_elastic_frequencies() {
     let got = nearest(&w, w1);
     assert!(((got - w1) / w1).abs() < 5e-3, "{got} vs {w1}");
 }
+
+/// Standing cantilever under its own weight (Greenhill): the first bending frequency about the
+/// statically loaded state goes to zero at μ g L³/EI = 7.837. The axial compression enters only
+/// through the geometric stiffness of the static Jacobian.
+#[test]
+fn self_weight_buckling_from_modes_about_static_state() {
+    let sec = Section {
+        mass_per_length_kg_m: 1.0,
+        cg_offset_b_m: Vector3::zeros(),
+        inertia_per_length_kg_m: Vector3::new(0.01, 0.0, 0.0),
+        stiffness_n_m2: Vector3::new(1.0, 1.0, 2.0),
+        axial_shear_n: [None, None, None],
+    };
+    let seg = Segment {
+        length_m: 1.0,
+        elements: 40,
+        section: sec,
+        initial_curvature_b_1_m: Vector3::zeros(),
+        kink: Matrix3::identity(),
+        chord_m: 1.0,
+        reference_axis_chord_fraction: 0.25,
+    };
+    // Axis 1 up (+Z), axis 3 along -X, axis 2 = 3 x 1 = +Y.
+    let c_bi = Matrix3::new(0.0, 0.0, 1.0, 0.0, 1.0, 0.0, -1.0, 0.0, 0.0);
+    let w1 = |g: f64| {
+        let mut m = BeamModel::new(
+            vec![seg.clone()],
+            Boundary::ClampedFree,
+            Vector3::zeros(),
+            c_bi,
+        );
+        m.gravity_i_m_s2 = Vector3::new(0.0, 0.0, -g);
+        let s = sil_plant::beam::statics::solve_static(
+            &m,
+            &NoLoads,
+            &sil_plant::beam::statics::StaticSettings::default(),
+        )
+        .unwrap();
+        modes::natural_frequencies(&m, &s.state, 1.0, &NoLoads, 1).unwrap()[0]
+    };
+    let w0 = w1(0.0);
+    assert!((w0 / 1.8751f64.powi(2) - 1.0).abs() < 2e-3, "{w0}");
+    let (g1, g2) = (0.90 * 7.837, 0.95 * 7.837);
+    let (a, b) = (w1(g1).powi(2), w1(g2).powi(2));
+    let g_cr = g2 + b * (g2 - g1) / (a - b);
+    println!(
+        "ω1(0) = {w0:.5}, ω1² at {g1:.3}: {a:.5}, at {g2:.3}: {b:.5}; critical μgL³/EI = {g_cr:.4}"
+    );
+    assert!((g_cr / 7.837 - 1.0).abs() < 5e-3, "{g_cr}");
+}

@@ -105,3 +105,28 @@ fn validation_files_parse() {
     }
     assert!(n >= 5, "found {n} validation files");
 }
+
+#[test]
+fn seed_wing_geometry_and_mass() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../validation");
+    let f = StructureFile::load(&dir.join("seed-wing.toml")).unwrap();
+    let m = f.to_model().unwrap();
+    let s = sil_plant::beam::physics::BeamState::undeformed(&m);
+    let n = m.n_nodes() - 1;
+    // Reference §1.1: span along the beam 73.152 m, projected 72.78 m, symmetric about x = 0.
+    assert!((m.length_m() - 73.152).abs() < 1e-9);
+    let projected = s.r_i_m[n].x - s.r_i_m[0].x;
+    assert!((projected - 72.78).abs() < 0.01, "{projected}");
+    assert!((s.r_i_m[n].x + s.r_i_m[0].x).abs() < 1e-9);
+    assert!((s.r_i_m[n].z - s.r_i_m[0].z).abs() < 1e-9);
+    // Centre section flat at z = 0, tips up by 12.192 sin 10°.
+    assert!(s.r_i_m[12].norm() < 1e-9, "{:?}", s.r_i_m[12]);
+    assert!((s.r_i_m[0].z - 12.192 * 10f64.to_radians().sin()).abs() < 1e-9);
+    // Reference §1.2: wing mass 653.2 kg, plus the 181.4 kg payload, then 25 % dropped at 50 s.
+    assert!((m.total_mass_kg(0.0) - 653.2 - 181.4).abs() < 0.1);
+    assert!((m.total_mass_kg(60.0) - 653.2 - 136.05).abs() < 0.1);
+    // Every node frame keeps axis 2 horizontal and forward (+Y).
+    for c in &s.c_bi {
+        assert!((c.row(1).transpose() - nalgebra::Vector3::y()).norm() < 1e-12);
+    }
+}
