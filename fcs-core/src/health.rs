@@ -1091,6 +1091,11 @@ impl<T: Real> Supervisor<T> {
             }
         }
         let mode = self.modes.mode();
+        if matches!(mode, ControllerMode::Safe | ControllerMode::Standby) {
+            // A command from before Safe/Standby is no longer "the last good command": HoldLast
+            // right after recovery flies the safe law until Normal has produced a new one.
+            self.last_good = None;
+        }
         match (mode, self.last_good) {
             (ControllerMode::HoldLast, Some((held, held_report))) => {
                 let keep = held.flags

@@ -307,3 +307,36 @@ fn roll_angle_extraction_follows_the_3_1_2_convention() {
         None
     );
 }
+
+#[test]
+fn hold_after_recovery_never_reuses_a_command_from_before_safe() {
+    let mut s = Supervisor::new(sup_config()).unwrap();
+    let mut k = 0;
+    let mut run = |s: &mut Supervisor<f64>, healthy: bool, d: Option<&ControlDemand<f64>>| {
+        let mut f = clean_frame(k);
+        if !healthy {
+            f.valid = 0;
+        }
+        k += 1;
+        s.assess(&f, None, true);
+        s.command(&f, d, 0)
+    };
+    for _ in 0..5 {
+        run(&mut s, true, Some(&demand(60)));
+    }
+    // Normal command: T = 100 from demand(60).
+    assert_eq!(s.mode(), M::Normal);
+    for _ in 0..4 {
+        run(&mut s, false, None);
+    }
+    assert_eq!(s.mode(), M::Safe);
+    for _ in 0..5 {
+        run(&mut s, true, None);
+    }
+    // Back in Normal, but the inversion fails at once: HoldLast flies the safe law (trim
+    // thrust), not the pre-Safe 100-N command.
+    let out = run(&mut s, true, None);
+    assert_eq!(out.mode, M::HoldLast);
+    assert!(out.safe_law.is_some());
+    assert_eq!(out.command.thrust_n, [37.5; 5]);
+}

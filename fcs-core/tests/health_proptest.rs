@@ -219,6 +219,8 @@ fn step(
             *last_normal = Some(out.command);
         }
         M::HoldLast => {
+            // Held: the last Normal command since the last Safe/Standby; none: the safe law.
+            prop_assert_eq!(out.safe_law.is_some(), last_normal.is_none());
             if let Some(h) = last_normal {
                 prop_assert_eq!(out.command.thrust_n, h.thrust_n);
                 prop_assert_eq!(out.command.flap_left_rad, h.flap_left_rad);
@@ -226,6 +228,7 @@ fn step(
             }
         }
         M::Safe => {
+            *last_normal = None;
             let tt = c.allocation.trim_thrust_n as f32;
             prop_assert_eq!(out.command.thrust_n, [tt; 5]);
             let mean = 0.5
@@ -234,6 +237,7 @@ fn step(
             prop_assert!(out.allocation.applied.aileron_rad.abs() <= c.safe.aileron_limit_rad);
         }
         M::Standby => {
+            *last_normal = None;
             prop_assert!(!out.demand_rejected);
         }
     }
