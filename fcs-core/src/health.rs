@@ -19,7 +19,9 @@
 //! Fixed-size state (one previous frame, a few counters), loops bounded by the channel count
 //! (7) and [`MAX_STRAIN_STATIONS`] (32); no function panics.
 
-use hal::messages::{ActuatorCommand, ControllerMode, MAX_STRAIN_STATIONS, SensorFrame, validity};
+use hal::messages::{
+    ActuatorCommand, ControllerMode, MAX_STRAIN_STATIONS, SensorFrame, Telemetry, validity,
+};
 use hal::sequence::{SequenceEvent, SequenceMonitor};
 
 use crate::Real;
@@ -333,6 +335,18 @@ impl HealthReport {
             .get(channel.index())
             .copied()
             .unwrap_or(0)
+    }
+
+    /// Per-station validity for the shape estimator (`shape::ShapeEstimator::update`): entry `j`
+    /// is bit `j` of [`Self::strain_station_healthy`]; entries beyond 32 are `false`. Assumes
+    /// the onboard geometry's station `j` is the frame's station `j` (set
+    /// `expected_strain_stations = NS` so that a different count is reported as malformed).
+    pub fn station_valid<const NS: usize>(&self) -> [bool; NS] {
+        let mut out = [false; NS];
+        for (j, v) in out.iter_mut().enumerate().take(MAX_STRAIN_STATIONS) {
+            *v = self.strain_station_healthy & (1u32 << j) != 0;
+        }
+        out
     }
 }
 
@@ -986,6 +1000,19 @@ pub struct SupervisorOutput<T> {
     pub safe_law: Option<SafeLawStatus>,
     /// The Normal-mode demand was missing or non-finite and was counted as a fault.
     pub demand_rejected: bool,
+}
+
+impl<T: Real> SupervisorOutput<T> {
+    /// Copy what this stage knows into a telemetry record: `answers_seq`, `time_ns`, `mode`,
+    /// `command_flags` and `unhealthy_channels` (from `report`, normally the frame's
+    /// [`Assessment::report`]). The inversion fields are left to the caller.
+    pub fn write_telemetry(&self, report: &HealthReport, telemetry: &mut Telemetry) {
+        telemetry.answers_seq = self.command.answers_seq;
+        telemetry.time_ns = self.command.time_ns;
+        telemetry.mode = self.mode;
+        telemetry.command_flags = self.command.flags;
+        telemetry.unhealthy_channels = report.unhealthy_channels;
+    }
 }
 
 /// Health monitor + mode machine + allocator: the last stage of every controller step.

@@ -340,3 +340,29 @@ fn hold_after_recovery_never_reuses_a_command_from_before_safe() {
     assert!(out.safe_law.is_some());
     assert_eq!(out.command.thrust_n, [37.5; 5]);
 }
+
+#[test]
+fn telemetry_and_station_validity_helpers() {
+    let mut s = Supervisor::new(sup_config()).unwrap();
+    let mut f = clean_frame(0);
+    f.valid &= !validity::GNSS_VELOCITY;
+    f.strain.station_valid = 0b1011_0110;
+    let a = s.assess(&f, None, true);
+    let out = s.command(&f, None, cf::NO_REFERENCE_POINT);
+    let mut tel = hal::messages::Telemetry::ZERO;
+    out.write_telemetry(&a.report, &mut tel);
+    assert_eq!(tel.answers_seq, 0);
+    assert_eq!(tel.time_ns, f.time_ns);
+    assert_eq!(tel.mode, M::Standby);
+    assert_eq!(tel.command_flags, cf::NO_REFERENCE_POINT);
+    assert_eq!(tel.unhealthy_channels, validity::GNSS_VELOCITY);
+    let v: [bool; 10] = a.report.station_valid();
+    assert_eq!(
+        v,
+        [
+            false, true, true, false, true, true, false, true, false, false
+        ]
+    );
+    let v40: [bool; 40] = a.report.station_valid();
+    assert_eq!(v40.iter().filter(|b| **b).count(), 5);
+}
