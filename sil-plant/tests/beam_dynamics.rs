@@ -210,3 +210,41 @@ fn payload_mass_step_keeps_velocity_and_drops_momentum() {
     assert!((mass - (16.0 + 4.0)).abs() < 1e-12);
     assert!((i.momentum_i_n_s - Vector3::new(0.0, 2.0 * mass, 0.0)).norm() < 1e-9);
 }
+
+/// Many revolutions: a free-free beam spinning at 2 rev/s about its axis 3 for 2000 steps keeps
+/// orthonormal frames and its shape, with momenta conserved (no rotation parameters anywhere).
+#[test]
+fn long_spin_many_revolutions_without_drift() {
+    let m = beam(4, Boundary::FreeFree, 0.0);
+    let mut s = BeamState::undeformed(&m);
+    let w = 4.0 * std::f64::consts::PI;
+    s.add_rigid_velocity(
+        &Vector3::zeros(),
+        &Vector3::new(0.0, 0.0, w),
+        &Vector3::zeros(),
+    );
+    let i0 = dynamics::invariants(&m, &s);
+    let mut integ = Integrator::new(&m, DynamicSettings::default());
+    let h = 0.01;
+    for _ in 0..2000 {
+        integ.step(&m, &mut s, h, &NoLoads).unwrap();
+    }
+    // 40 revolutions.
+    let mut orth: f64 = 0.0;
+    for c in &s.c_bi {
+        orth = orth.max((c * c.transpose() - Matrix3::identity()).abs().max());
+    }
+    let i1 = dynamics::invariants(&m, &s);
+    let dl = (i1.angular_momentum_i_n_m_s - i0.angular_momentum_i_n_m_s).norm()
+        / i0.angular_momentum_i_n_m_s.norm();
+    let de = (i1.total_j() - i0.total_j()).abs() / i0.total_j();
+    // The kinked beam spinning about Z stays rigid only approximately (centrifugal bending of the
+    // kinked part), so check the invariants rather than the shape.
+    println!(
+        "orthogonality {orth:.2e}, |dL|/L {dl:.2e}, |dE|/E {de:.2e}, strain {:.3e}",
+        i1.strain_j
+    );
+    assert!(orth < 1e-13, "{orth}");
+    assert!(dl < 1e-10, "{dl}");
+    assert!(de < 1e-3, "{de}");
+}

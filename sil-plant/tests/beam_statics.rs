@@ -179,3 +179,48 @@ fn elastica_mesh_convergence_is_second_order() {
     assert!((p2 - 2.0).abs() < 0.1, "observed order {p2}");
     assert!((p1 - 2.0).abs() < 0.2, "observed order {p1}");
 }
+
+#[test]
+fn follower_and_dead_tip_moment_agree_in_plane() {
+    let (l, ei) = (2.0, 3.0e4);
+    let tip = |follower: bool| {
+        let mut m = cantilever(l, 8, section(ei, None));
+        let mm = Vector3::new(0.0, PI * ei / l, 0.0);
+        m.point_loads.push(PointLoad {
+            node: 8,
+            moment_b_n_m: if follower { mm } else { Vector3::zeros() },
+            moment_i_n_m: if follower { Vector3::zeros() } else { mm },
+            ..Default::default()
+        });
+        let s = statics::solve_static(&m, &NoLoads, &StaticSettings::default()).unwrap();
+        statics::tip_position_r(&m, &s.state)
+    };
+    let (a, b) = (tip(true), tip(false));
+    assert!((a - b).norm() < 1e-9 * l, "{a:?} vs {b:?}");
+    assert!((a - Vector3::new(0.0, 0.0, -2.0 * l / PI)).norm() < 1e-9 * l);
+}
+
+#[test]
+fn non_convergence_is_a_clear_error() {
+    let mut m = cantilever(1.0, 10, section(1.0e3, None));
+    m.point_loads.push(PointLoad {
+        node: 10,
+        force_i_n: Vector3::new(0.0, 0.0, 1.0e4),
+        ..Default::default()
+    });
+    let settings = StaticSettings {
+        load_steps: 1,
+        max_iterations: 1,
+        tolerance: 1e-10,
+    };
+    let err = statics::solve_static(&m, &NoLoads, &settings).unwrap_err();
+    let text = err.to_string();
+    assert!(text.contains("did not converge"), "{text}");
+    // The free-free boundary has rigid-body modes: statics refuses it.
+    let mut ff = cantilever(1.0, 4, section(1.0e3, None));
+    ff.boundary = Boundary::FreeFree;
+    assert_eq!(
+        statics::solve_static(&ff, &NoLoads, &StaticSettings::default()).unwrap_err(),
+        statics::StaticError::NotClamped
+    );
+}

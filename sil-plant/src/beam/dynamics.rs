@@ -290,7 +290,8 @@ impl Integrator {
             let vb = (state.v_i_m_s[n] + self.v1[n]) * 0.5;
             let wb = (state.omega_b_rad_s[n] + self.w1[n]) * 0.5;
             state.r_i_m[n] += vb * h;
-            state.c_bi[n] = so3::exp(&(-wb * h)) * state.c_bi[n];
+            // Re-orthonormalise (round-off only) so frames stay rotations over long runs.
+            state.c_bi[n] = so3::orthonormalize(&(so3::exp(&(-wb * h)) * state.c_bi[n]));
             state.v_i_m_s[n] = self.v1[n];
             state.omega_b_rad_s[n] = self.w1[n];
         }

@@ -260,25 +260,24 @@ pub fn element_eval(
     {
         {
             // Velocity-level (index-2) form of the rigid constraints at the step end:
-            // dγ_geom/dt = 0 along the end-of-step velocities (central difference along the
-            // motion; γ_geom is invariant under rigid motion, so only deformation rates count).
-            let rate = a1.omega_b.norm() + b1.omega_b.norm() + (b1.v_i - a1.v_i).norm() / ds;
-            let eps = 1e-5 / (rate + 1e-9);
-            let moved = |c: &NodeConfig, sgn: f64| NodeConfig {
-                c_bi: so3::exp(&(-c.omega_b * (sgn * eps))) * c.c_bi,
-                r_i: c.r_i + c.v_i * (sgn * eps),
-                ..*c
+            // dγ_geom/dt = 0. γ_geom is invariant under rigid motion, so the rate is the
+            // derivative along the motion of node b relative to a frame moving rigidly with node
+            // a (central difference; no round-off from large rigid rotation rates).
+            let wa = a1.c_bi.transpose() * a1.omega_b;
+            let w_rel = b1.c_bi.transpose() * b1.omega_b - wa;
+            let v_rel = b1.v_i - a1.v_i - wa.cross(&(b1.r_i - a1.r_i));
+            let rate = w_rel.norm() + v_rel.norm() / ds;
+            let eps = 1e-5 / rate.max(1e-300);
+            let moved = |sgn: f64| NodeConfig {
+                c_bi: b1.c_bi * so3::exp(&(-w_rel * (sgn * eps))),
+                r_i: b1.r_i + v_rel * (sgn * eps),
+                ..*b1
             };
-            let (ap, bp, am_, bm) = (
-                moved(a1, 1.0),
-                moved(b1, 1.0),
-                moved(a1, -1.0),
-                moved(b1, -1.0),
-            );
-            let gp = element_geometry(model, e, &ap.c_bi, &bp.c_bi);
-            let gm = element_geometry(model, e, &am_.c_bi, &bm.c_bi);
-            let gdot = (geometric_strain(model, e, &gp, &ap.r_i, &bp.r_i)
-                - geometric_strain(model, e, &gm, &am_.r_i, &bm.r_i))
+            let (bp, bm) = (moved(1.0), moved(-1.0));
+            let gp = element_geometry(model, e, &a1.c_bi, &bp.c_bi);
+            let gm = element_geometry(model, e, &a1.c_bi, &bm.c_bi);
+            let gdot = (geometric_strain(model, e, &gp, &a1.r_i, &bp.r_i)
+                - geometric_strain(model, e, &gm, &a1.r_i, &bm.r_i))
                 / (2.0 * eps);
             for i in 0..3 {
                 if sec.axial_shear_n[i].is_none() {
