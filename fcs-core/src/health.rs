@@ -113,6 +113,9 @@ pub mod frame_fault {
     pub const AGE_EXCEEDED: u32 = 1 << 6;
     /// `time_ns` is later than the caller's `now_ns`: not used.
     pub const TIME_AHEAD_OF_CLOCK: u32 = 1 << 7;
+    /// The monitor resynchronised to a restarted stream before this frame (informational; see
+    /// `HealthConfig::resync_frames`).
+    pub const RESYNCED: u32 = 1 << 8;
     /// Bits that make the whole frame unusable.
     pub const DISQUALIFYING: u32 = SEQ_GAP_EXCEEDED
         | SEQ_DUPLICATE
@@ -203,6 +206,12 @@ pub struct HealthConfig<T> {
     pub max_frame_interval_ns: u64,
     /// Largest accepted age `now_ns − time_ns` when the caller passes `now_ns` (ns); 0 disables.
     pub max_age_ns: u64,
+    /// After this many consecutive frames rejected as `SEQ_STALE` or `TIME_NOT_ADVANCING` the
+    /// sensor stream is taken to have restarted (sequence number or time base reset, e.g. a
+    /// sensor-processor reboot): the monitor forgets its history and accepts the next frame as
+    /// the first of a new stream ([`frame_fault::RESYNCED`]). 0 never resynchronises (a restart
+    /// then keeps every later frame unusable).
+    pub resync_frames: u32,
 }
 
 /// Which field of a [`HealthConfig`] or [`ModeConfig`] / [`SafeModeConfig`] is invalid.
@@ -259,6 +268,7 @@ impl<T: Real> HealthConfig<T> {
             max_seq_gap: 4,
             max_frame_interval_ns: 0,
             max_age_ns: 0,
+            resync_frames: 10,
         }
     }
 
@@ -359,6 +369,8 @@ pub struct HealthMonitor<T> {
     last_time_ns: Option<u64>,
     previous: Option<SensorFrame>,
     repeats: [u32; CHANNEL_COUNT],
+    out_of_order_run: u32,
+    resyncs: u32,
 }
 
 /// Bits of an f32 slice equal to those of another (bit-identical, so `NaN` patterns compare too).
@@ -414,6 +426,8 @@ impl<T: Real> HealthMonitor<T> {
             last_time_ns: None,
             previous: None,
             repeats: [0; CHANNEL_COUNT],
+            out_of_order_run: 0,
+            resyncs: 0,
         })
     }
 
@@ -422,9 +436,15 @@ impl<T: Real> HealthMonitor<T> {
         &self.config
     }
 
-    /// Stream statistics (frames received, missing, duplicates, stale).
+    /// Stream statistics (frames received, missing, duplicates, stale) since the last
+    /// resynchronisation.
     pub fn sequence_monitor(&self) -> &SequenceMonitor {
         &self.sequence
+    }
+
+    /// Number of resynchronisations to a restarted stream.
+    pub fn resync_count(&self) -> u32 {
+        self.resyncs
     }
 
     /// Check one frame. `now_ns` is the caller's clock on the sensor time base, if it has one
@@ -432,6 +452,17 @@ impl<T: Real> HealthMonitor<T> {
     pub fn assess(&mut self, frame: &SensorFrame, now_ns: Option<u64>) -> HealthReport {
         let cfg = self.config;
         let mut frame_faults = 0u32;
+
+        // A restarted stream: forget the history and start over with this frame.
+        if cfg.resync_frames > 0 && self.out_of_order_run >= cfg.resync_frames {
+            self.sequence = SequenceMonitor::new();
+            self.last_time_ns = None;
+            self.previous = None;
+            self.repeats = [0; CHANNEL_COUNT];
+            self.out_of_order_run = 0;
+            self.resyncs = self.resyncs.saturating_add(1);
+            frame_faults |= frame_fault::RESYNCED;
+        }
 
         // Sequence.
         let sequence = self.sequence.observe(frame.seq);
@@ -478,6 +509,12 @@ impl<T: Real> HealthMonitor<T> {
             } else if now - frame.time_ns > cfg.max_age_ns {
                 frame_faults |= frame_fault::AGE_EXCEEDED;
             }
+        }
+
+        if frame_faults & (frame_fault::SEQ_STALE | frame_fault::TIME_NOT_ADVANCING) != 0 {
+            self.out_of_order_run = self.out_of_order_run.saturating_add(1);
+        } else {
+            self.out_of_order_run = 0;
         }
 
         // Channel contents.

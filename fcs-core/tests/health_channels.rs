@@ -394,3 +394,60 @@ fn invalid_health_configurations_are_refused() {
     c.stuck_min_speed_m_s = -1.0;
     assert_eq!(HealthMonitor::new(c).err(), Some(E::StuckSpeed));
 }
+
+#[test]
+fn restarted_stream_is_resynchronised_after_the_configured_run() {
+    // Seed: 10 consecutive stale / non-advancing frames, then the 11th starts a new stream.
+    let mut m = monitor();
+    for k in 0..50 {
+        assert_clean(&m.assess(&clean_frame(k), None));
+    }
+    // The sensor processor reboots: seq and time restart from 0.
+    for k in 0..10 {
+        let r = m.assess(&clean_frame(k), None);
+        assert!(!r.frame_usable, "restart frame {k}");
+        assert_ne!(
+            r.frame_faults & (frame_fault::SEQ_STALE | frame_fault::TIME_NOT_ADVANCING),
+            0
+        );
+    }
+    let r = m.assess(&clean_frame(10), None);
+    assert_eq!(r.frame_faults, frame_fault::RESYNCED);
+    assert_eq!(r.sequence, SequenceEvent::First);
+    assert!(r.healthy);
+    assert_clean(&m.assess(&clean_frame(11), None));
+    assert_eq!(m.resync_count(), 1);
+    // Time base reset with in-order sequence numbers: same rule.
+    for k in 12..22 {
+        let mut f = clean_frame(k);
+        f.time_ns = u64::from(k);
+        assert_eq!(
+            m.assess(&f, None).frame_faults,
+            frame_fault::TIME_NOT_ADVANCING,
+            "frame {k}"
+        );
+    }
+    let mut f = clean_frame(22);
+    f.time_ns = 22;
+    assert_eq!(m.assess(&f, None).frame_faults, frame_fault::RESYNCED);
+    // An interruption by a good frame restarts the count; duplicates never resync.
+    let mut cfg = HealthConfig::<f64>::seed();
+    cfg.resync_frames = 3;
+    let mut m = HealthMonitor::new(cfg).unwrap();
+    for k in 0..5 {
+        m.assess(&clean_frame(k), None);
+    }
+    for _ in 0..20 {
+        assert_eq!(
+            m.assess(&clean_frame(4), None).frame_faults,
+            frame_fault::SEQ_DUPLICATE
+        );
+    }
+    assert_eq!(m.resync_count(), 0);
+    m.assess(&clean_frame(1), None);
+    m.assess(&clean_frame(2), None);
+    assert!(m.assess(&clean_frame(5), None).healthy);
+    m.assess(&clean_frame(1), None);
+    m.assess(&clean_frame(2), None);
+    assert_eq!(m.resync_count(), 0);
+}
