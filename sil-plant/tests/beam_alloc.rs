@@ -5,14 +5,18 @@ use sil_plant::beam::dynamics::{DynamicSettings, Integrator};
 use sil_plant::beam::model::{BeamModel, Boundary, LumpedMass, Section, Segment};
 use sil_plant::beam::physics::{BeamState, NoLoads};
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    // Per-thread count: the test harness's own threads allocate concurrently.
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -63,10 +67,10 @@ fn time_steps_do_not_allocate() {
     );
     let mut integ = Integrator::new(&m, DynamicSettings::default());
     integ.step(&m, &mut s, 0.01, &NoLoads).unwrap();
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let before = ALLOCS.with(|c| c.get());
     for _ in 0..10 {
         integ.step(&m, &mut s, 0.01, &NoLoads).unwrap();
     }
-    let n = ALLOCS.load(Ordering::SeqCst) - before;
+    let n = ALLOCS.with(|c| c.get()) - before;
     assert_eq!(n, 0, "{n} heap allocations in 10 time steps");
 }
