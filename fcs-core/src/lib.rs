@@ -20,6 +20,7 @@
 )]
 
 pub mod allocation;
+pub mod controller;
 pub mod guidance;
 pub mod health;
 pub mod kinematics;

@@ -6,7 +6,12 @@
 //! from `vehicles/flying-wing.toml` and the tests check that both agree.
 
 use crate::Real;
-use crate::mean_axis::{MassModel, MassModelError, PointMass};
+use crate::controller::{ConfigError, ControllerConfig};
+use crate::guidance::GuidanceConfig;
+use crate::health::SupervisorConfig;
+use crate::mean_axis::{MassModel, MassModelError, PointMass, RotaryInertia};
+use crate::model::{AeroCoefficients, SectionProperties};
+use crate::ndi::NdiConfig;
 use crate::shape::{Extrapolation, GeometryError, HalfWing, WingGeometry};
 use nalgebra::{Matrix3, Vector3};
 
@@ -100,6 +105,48 @@ pub fn seed_mass_model<T: Real>(payload_kg: T) -> Result<MassModel<T, MASS_COUNT
     Ok(m)
 }
 
+/// Nodes carrying the five engines, left tip engine first.
+pub const ENGINE_NODES: [usize; 5] = [4, 8, 12, 16, 20];
+/// Aerodynamic strips of the onboard model: one per element.
+pub const STRIP_COUNT: usize = NODE_COUNT - 1;
+
+/// The controller for the seed vehicle with its default sensor layout.
+pub type SeedController<T> =
+    crate::controller::Controller<T, STATION_COUNT, NODE_COUNT, MASS_COUNT, STRIP_COUNT>;
+
+/// The seed vehicle's controller configuration: geometry and sensor layout, mass model with the
+/// given payload estimate, reference §1.3 section aerodynamics, sea-level air, and the seed
+/// gains and limits of every stage.
+pub fn seed_config<T: Real>(
+    payload_kg: T,
+) -> Result<ControllerConfig<T, STATION_COUNT, NODE_COUNT, MASS_COUNT>, ConfigError> {
+    let [i11, i22, i33] = SECTION_INERTIA_KG_M;
+    Ok(ControllerConfig {
+        geometry: seed_geometry().map_err(ConfigError::Geometry)?,
+        mass: seed_mass_model(payload_kg).map_err(ConfigError::Mass)?,
+        payload_body: PAYLOAD_BODY,
+        rotary_inertia: RotaryInertia::Include,
+        engine_nodes: ENGINE_NODES,
+        section: SectionProperties {
+            mass_per_length_kg_m: T::cast_f64(MASS_PER_LENGTH_KG_M),
+            inertia_per_length_b_kg_m: Vector3::new(
+                T::cast_f64(i11),
+                T::cast_f64(i22),
+                T::cast_f64(i33),
+            ),
+            chord_m: T::cast_f64(CHORD_M),
+            reference_axis_chord_fraction: T::cast_f64(0.25),
+            aero: AeroCoefficients::seed(),
+        },
+        air_density_kg_m3: T::cast_f64(1.225),
+        gravity_m_s2: T::cast_f64(9.80665),
+        ndi: NdiConfig::seed(),
+        supervisor: SupervisorConfig::seed(),
+        guidance: GuidanceConfig::seed(),
+        gnss_origin_i_m: [0.0; 3],
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -131,6 +178,14 @@ mod tests {
         assert!((wing - 653.2).abs() < 0.05);
         assert!((m.total_mass_kg() - (wing + PAYLOAD_HEAVY_KG)).abs() < 1e-9);
         assert_eq!(m.active()[PAYLOAD_BODY].node, CENTRE_NODE);
+    }
+
+    #[test]
+    fn engine_nodes_sit_at_the_engine_stations() {
+        let s = node_arc_lengths::<f64>();
+        for (k, n) in ENGINE_NODES.iter().enumerate() {
+            assert!((s[*n] - ENGINE_ARC_LENGTH_M[k]).abs() < 1e-9);
+        }
     }
 
     #[test]

@@ -1,0 +1,439 @@
+//! The top-level flight controller: one call per sensor frame (paper Fig. 5).
+//!
+//! ```text
+//! SensorFrame ─► health (supervisor.assess) ─► shape + mean axes (FlexibleStateEstimator)
+//!   ─► L1 guidance + altitude law ─► onboard rigid model of the current shape
+//!   ─► multistep NDI (force Newton, Euler-rate and rate loops, moment inversion)
+//!   ─► supervisor.command (mode logic, allocation, saturation, sanitize) ─► ActuatorCommand
+//! ```
+//!
+//! All state is fixed-size (`NS` strain stations, `NN` shape nodes, `NM` mass bodies,
+//! `NSTRIP = NN − 1` aerodynamic strips); nothing allocates, every loop is bounded and every
+//! iterative solver has a cap whose status reaches the telemetry. The controller reads no clock:
+//! time comes from the sensor frames, and the step duration in the telemetry is filled in by the
+//! executive that owns the clock (`hal::traits::MonotonicClock`).
+
+use crate::Real;
+use crate::allocation::ControlDemand;
+use crate::guidance::{GuidanceConfig, GuidanceOutput, L1Guidance, Path, PathError};
+use crate::health::{Supervisor, SupervisorConfig};
+use crate::mean_axis::{
+    FlexibleStateEstimator, MassModel, MassModelError, RootMotion, RotaryInertia,
+};
+use crate::model::{ENGINE_COUNT, ModelError, RigidAircraft, SectionProperties};
+use crate::ndi::{NdiConfig, NdiController, NdiFlags, NdiInputs, NdiMemory, NdiOutput};
+use crate::shape::{GeometryError, ShapeEstimator, WingGeometry, stations_from_hal};
+use hal::messages::command_flags;
+use hal::{ActuatorCommand, ControllerMode, MAX_WAYPOINTS, MissionUpload, SensorFrame, Telemetry};
+use nalgebra::Vector3;
+
+/// Everything the controller is configured with (a vehicle-file quantity, built by host code or
+/// taken from [`crate::vehicle::seed_config`]).
+#[derive(Clone, Copy, Debug)]
+pub struct ControllerConfig<T: Real, const NS: usize, const NN: usize, const NM: usize> {
+    /// Undeformed geometry and strain-sensor layout.
+    pub geometry: WingGeometry<T, NS, NN>,
+    /// Onboard mass model (wing lumped on the nodes, engines, payload body).
+    pub mass: MassModel<T, NM>,
+    /// Index of the payload body in `mass` (its mass follows the mission's payload estimate).
+    pub payload_body: usize,
+    /// Which inertias enter Ω_M (Eq. 13).
+    pub rotary_inertia: RotaryInertia,
+    /// Node carrying each engine, k = 0 (left tip) … 4 (right tip).
+    pub engine_nodes: [usize; ENGINE_COUNT],
+    /// Section chord, reference axis and aerodynamic coefficients of the onboard model.
+    pub section: SectionProperties<T>,
+    /// Air density of the onboard model (kg/m³).
+    pub air_density_kg_m3: T,
+    /// Gravitational acceleration (m/s²).
+    pub gravity_m_s2: T,
+    /// Inversion gains and limits (gains and V_c are replaced by each mission upload).
+    pub ndi: NdiConfig<T>,
+    /// Health checks, mode logic, safe law, actuator limits and trim.
+    pub supervisor: SupervisorConfig<T>,
+    /// Guidance limits (L1 and L_h are replaced by each mission upload).
+    pub guidance: GuidanceConfig<T>,
+    /// Local origin subtracted from GNSS positions (m) so that f32 keeps millimetres.
+    pub gnss_origin_i_m: [f64; 3],
+}
+
+/// Why the controller refused a configuration or a mission.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ConfigError {
+    /// The geometry or sensor layout is invalid.
+    Geometry(GeometryError),
+    /// `NSTRIP` is not `NN − 1`.
+    StripCount,
+    /// The mass model is invalid or the payload body index is out of range.
+    Mass(MassModelError),
+    /// An engine node index is out of range.
+    EngineNode,
+    /// The onboard model cannot be built from the undeformed shape.
+    Model(ModelError),
+    /// The inversion configuration is invalid.
+    Ndi,
+    /// Health, mode, safe-law or allocation configuration invalid.
+    Supervisor,
+    /// The guidance configuration is invalid.
+    Guidance,
+    /// A mission field is non-finite or out of its physical range.
+    Mission,
+    /// The mission path is invalid.
+    Path(PathError),
+    /// Level-flight trim of the onboard model did not converge.
+    Trim,
+}
+
+/// What one controller step produced.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepOutput {
+    /// The command for the actuators (finite and within limits, always).
+    pub command: ActuatorCommand,
+    /// Controller internals for the ground station and the recorder.
+    pub telemetry: Telemetry,
+}
+
+/// The flight controller with its fixed-size state.
+#[derive(Clone, Copy, Debug)]
+pub struct Controller<
+    T: Real,
+    const NS: usize,
+    const NN: usize,
+    const NM: usize,
+    const NSTRIP: usize,
+> {
+    config: ControllerConfig<T, NS, NN, NM>,
+    estimator: FlexibleStateEstimator<T, NS, NN, NM>,
+    guidance: L1Guidance<T, MAX_WAYPOINTS>,
+    ndi: NdiController<T>,
+    supervisor: Supervisor<T>,
+    mission: MissionUpload,
+    aircraft: RigidAircraft<T, NSTRIP>,
+    last_time_ns: Option<u64>,
+    last_guidance: Option<GuidanceOutput<T>>,
+    last_ndi: NdiOutput<T>,
+}
+
+/// Physical ranges accepted in a mission upload.
+fn mission_is_valid(m: &MissionUpload) -> bool {
+    let finite = [
+        m.speed_cmd_m_s,
+        m.altitude_cmd_m,
+        m.l1_m,
+        m.lh_m,
+        m.payload_mass_kg,
+        m.gains.k_omega_per_s,
+        m.gains.k_theta_per_s,
+    ]
+    .iter()
+    .all(|x| x.is_finite());
+    finite
+        && (1.0..=100.0).contains(&m.speed_cmd_m_s)
+        && m.l1_m > 0.0
+        && m.lh_m > 0.0
+        && (0.0..=10_000.0).contains(&m.payload_mass_kg)
+        && m.gains.k_omega_per_s > 0.0
+        && m.gains.k_theta_per_s > 0.0
+        && m.gains.k_theta_per_s < m.gains.k_omega_per_s
+}
+
+impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: usize>
+    Controller<T, NS, NN, NM, NSTRIP>
+{
+    /// Build the controller for `config` flying `mission`. The inversion starts from the
+    /// level-flight trim of the undeformed shape at the commanded speed; the first Normal step
+    /// re-solves on the measured shape.
+    pub fn init(
+        config: ControllerConfig<T, NS, NN, NM>,
+        mission: &MissionUpload,
+    ) -> Result<Self, ConfigError> {
+        if NSTRIP + 1 != NN {
+            return Err(ConfigError::StripCount);
+        }
+        if config.engine_nodes.iter().any(|&n| n >= NN) {
+            return Err(ConfigError::EngineNode);
+        }
+        if !config.ndi.is_valid() {
+            return Err(ConfigError::Ndi);
+        }
+        if !config.guidance.is_valid() {
+            return Err(ConfigError::Guidance);
+        }
+        let shape = ShapeEstimator::new(config.geometry);
+        let estimator = FlexibleStateEstimator::new(shape, config.mass, config.rotary_inertia)
+            .map_err(ConfigError::Mass)?;
+        let supervisor = Supervisor::new(config.supervisor).map_err(|_| ConfigError::Supervisor)?;
+        let path = Path::from_spec(&hal::PathSpec::line([0.0, 0.0], [0.0, 1.0]))
+            .map_err(ConfigError::Path)?;
+        let mut c = Self {
+            config,
+            estimator,
+            guidance: L1Guidance::new(config.guidance, path),
+            ndi: NdiController::new(config.ndi, NdiMemory::default()),
+            supervisor,
+            mission: *mission,
+            aircraft: placeholder_aircraft(),
+            last_time_ns: None,
+            last_guidance: None,
+            last_ndi: NdiOutput::default(),
+        };
+        c.upload_mission(mission)?;
+        // Onboard model of the undeformed shape, at rest, for the initial trim.
+        let root = RootMotion::default();
+        let ma = &mut c.estimator.mean_axis;
+        ma.update(
+            &c.estimator.shape.undeformed,
+            &[Vector3::zeros(); NN],
+            &[Vector3::zeros(); NN],
+            &root,
+        );
+        c.aircraft = RigidAircraft::from_node_shape(
+            &c.estimator.shape.undeformed,
+            &c.config.geometry.node_arc_length_m,
+            &c.config.engine_nodes,
+            &c.config.section,
+            &c.estimator.mean_axis.out,
+            c.config.air_density_kg_m3,
+            c.config.gravity_m_s2,
+        )
+        .map_err(ConfigError::Model)?;
+        let trim =
+            crate::ndi::trim_level_flight(&c.aircraft, T::cast_f32(mission.speed_cmd_m_s), 32);
+        if !trim.converged {
+            return Err(ConfigError::Trim);
+        }
+        c.ndi.memory = NdiMemory::from_trim(&trim);
+        // Standby, safe mode and the command guard fly the onboard trim, not a generic one.
+        c.config.supervisor.allocation.trim_thrust_n = trim.controls.thrust_n;
+        c.config.supervisor.allocation.trim_elevator_rad = trim.controls.elevator_rad;
+        c.supervisor = Supervisor::new(c.config.supervisor).map_err(|_| ConfigError::Trim)?;
+        c.last_ndi.controls = trim.controls;
+        c.last_ndi.theta_c_rad = trim.theta_rad;
+        Ok(c)
+    }
+
+    /// Replace the active mission (path, commanded speed and altitude, look-forward lengths,
+    /// gains, payload estimate). An invalid mission is refused and the active one kept.
+    pub fn upload_mission(&mut self, mission: &MissionUpload) -> Result<(), ConfigError> {
+        if !mission_is_valid(mission) {
+            return Err(ConfigError::Mission);
+        }
+        let path = Path::from_spec(&mission.path).map_err(ConfigError::Path)?;
+        let mut g = self.config.guidance;
+        g.l1_m = T::cast_f32(mission.l1_m);
+        g.lh_m = T::cast_f32(mission.lh_m);
+        if !g.is_valid() {
+            return Err(ConfigError::Guidance);
+        }
+        let mut n = self.ndi.config;
+        n.k_omega_rad_s = T::cast_f32(mission.gains.k_omega_per_s);
+        n.k_theta_rad_s = T::cast_f32(mission.gains.k_theta_per_s);
+        n.velocity_command_m_s = T::cast_f32(mission.speed_cmd_m_s);
+        if !n.is_valid() {
+            return Err(ConfigError::Ndi);
+        }
+        self.estimator
+            .mean_axis
+            .set_point_mass(
+                self.config.payload_body,
+                T::cast_f32(mission.payload_mass_kg),
+            )
+            .map_err(ConfigError::Mass)?;
+        self.guidance = L1Guidance::new(g, path);
+        self.ndi.config = n;
+        self.mission = *mission;
+        Ok(())
+    }
+
+    /// The active mission.
+    pub fn mission(&self) -> &MissionUpload {
+        &self.mission
+    }
+
+    /// Current mode.
+    pub fn mode(&self) -> ControllerMode {
+        self.supervisor.mode()
+    }
+
+    /// The state estimator (shape and mean axes) after the last step.
+    pub fn estimator(&self) -> &FlexibleStateEstimator<T, NS, NN, NM> {
+        &self.estimator
+    }
+
+    /// The onboard rigid model of the last step's shape.
+    pub fn aircraft(&self) -> &RigidAircraft<T, NSTRIP> {
+        &self.aircraft
+    }
+
+    /// The last inversion output (the trim solution before the first Normal step).
+    pub fn last_ndi(&self) -> &NdiOutput<T> {
+        &self.last_ndi
+    }
+
+    /// The last guidance output (`None` before the first Normal step).
+    pub fn last_guidance(&self) -> Option<&GuidanceOutput<T>> {
+        self.last_guidance.as_ref()
+    }
+
+    /// One control step: the command answering `frame` and the telemetry of the step.
+    pub fn step(&mut self, frame: &SensorFrame) -> StepOutput {
+        let assessment = self.supervisor.assess(frame, None, true);
+        let report = assessment.report;
+        let mut extra_flags = 0u32;
+        let mut demand: Option<ControlDemand<T>> = None;
+
+        // The estimators follow every usable frame (so their filters stay current in
+        // HoldLast/Safe); guidance and inversion run only in Normal.
+        if report.frame_usable {
+            let dt_s = match self.last_time_ns {
+                Some(t0) if frame.time_ns > t0 => {
+                    T::cast_f64(frame.time_ns.saturating_sub(t0) as f64 * 1e-9)
+                }
+                _ => T::zero(),
+            };
+            self.last_time_ns = Some(frame.time_ns);
+            let mut kappa = [Vector3::zeros(); NS];
+            let mut valid = [false; NS];
+            let strain_ok = report.channel_healthy(crate::health::Channel::Strain);
+            let mapped = stations_from_hal(
+                &self.config.geometry,
+                &frame.strain,
+                strain_ok,
+                &mut kappa,
+                &mut valid,
+            );
+            if mapped.is_ok() {
+                for (j, v) in valid.iter_mut().enumerate() {
+                    let bit = u32::try_from(j)
+                        .ok()
+                        .and_then(|j| 1u32.checked_shl(j))
+                        .unwrap_or(0);
+                    *v = *v && (report.strain_station_healthy & bit) != 0;
+                }
+            }
+            let (root, _q_status) =
+                RootMotion::<T>::from_sensor_frame(frame, &self.config.gnss_origin_i_m);
+            let (_shape_status, ma_status) = self.estimator.update(&kappa, &valid, dt_s, &root);
+
+            if assessment.mode == ControllerMode::Normal && !ma_status.non_finite_input {
+                let out = &self.estimator.mean_axis.out;
+                let [_, _, origin_z_m] = self.config.gnss_origin_i_m;
+                // Guidance works in the local frame of the estimator (GNSS origin removed).
+                let h_c_local_m = f64::from(self.mission.altitude_cmd_m) - origin_z_m;
+                let g = self.guidance.update(
+                    &out.position_cg_i_m,
+                    &out.velocity_cg_i_m_s,
+                    T::cast_f64(h_c_local_m),
+                );
+                self.last_guidance = Some(g);
+                if !g.status.has_reference_point() {
+                    extra_flags |= command_flags::NO_REFERENCE_POINT;
+                }
+                if !g.status.is_error()
+                    && let Ok(ac) = RigidAircraft::from_node_shape(
+                        &self.estimator.shape.shape,
+                        &self.config.geometry.node_arc_length_m,
+                        &self.config.engine_nodes,
+                        &self.config.section,
+                        out,
+                        self.config.air_density_kg_m3,
+                        self.config.gravity_m_s2,
+                    )
+                {
+                    self.aircraft = ac;
+                    let inputs = NdiInputs::from_estimates(out, &g);
+                    let n = self.ndi.update(&self.aircraft, &inputs);
+                    self.last_ndi = n;
+                    if n.flags.contains(NdiFlags::NEWTON_NOT_CONVERGED) {
+                        extra_flags |= command_flags::NEWTON_NOT_CONVERGED;
+                    }
+                    if n.flags.contains(NdiFlags::MOMENT_SINGULAR)
+                        || n.flags.contains(NdiFlags::CONTROL_LIMITED)
+                    {
+                        extra_flags |= command_flags::MOMENT_INVERSION_DEGRADED;
+                    }
+                    if !n.flags.contains(NdiFlags::INVALID_INPUT) {
+                        demand = Some(ControlDemand::from(n.controls));
+                    }
+                }
+            }
+        }
+
+        let out = self.supervisor.command(frame, demand.as_ref(), extra_flags);
+        StepOutput {
+            command: out.command,
+            telemetry: self.telemetry(frame, &out.command, report.unhealthy_channels),
+        }
+    }
+
+    fn telemetry(&self, frame: &SensorFrame, cmd: &ActuatorCommand, unhealthy: u32) -> Telemetry {
+        let o = &self.estimator.mean_axis.out;
+        let n = &self.last_ndi;
+        let f = |x: T| {
+            let v = x.as_f32();
+            if v.is_finite() { v } else { 0.0 }
+        };
+        let v3 = |v: &Vector3<T>| [f(v.x), f(v.y), f(v.z)];
+        let [ox, oy, oz] = self.config.gnss_origin_i_m;
+        let pos = |x: T, o: f64| {
+            let v = x.as_f64() + o;
+            if v.is_finite() { v } else { 0.0 }
+        };
+        let e = &o.euler_ma;
+        let g = self.last_guidance.as_ref();
+        let r = &n.euler_rate_demand;
+        Telemetry {
+            answers_seq: frame.seq,
+            mission_id: self.mission.mission_id,
+            time_ns: frame.time_ns,
+            mode: cmd.mode,
+            command_flags: cmd.flags,
+            unhealthy_channels: unhealthy,
+            cg_position_i_m: [
+                pos(o.position_cg_i_m.x, ox),
+                pos(o.position_cg_i_m.y, oy),
+                pos(o.position_cg_i_m.z, oz),
+            ],
+            cg_velocity_i_m_s: v3(&o.velocity_cg_i_m_s),
+            euler_mi_rad: [f(e.psi_rad), f(e.theta_rad), f(e.phi_rad)],
+            omega_ma_rad_s: v3(&o.omega_ma_ma_rad_s),
+            mass_kg: f(o.mass_kg),
+            lateral_accel_cmd_m_s2: g.map_or(0.0, |g| f(g.accel_lateral_m_s2)),
+            eta_rad: g.map_or(0.0, |g| f(g.eta_rad)),
+            chi_rad: g.map_or(0.0, |g| f(g.chi_rad)),
+            gamma_cmd_rad: g.map_or(0.0, |g| f(g.gamma_c_rad)),
+            cross_track_m: g.map_or(0.0, |g| f(g.cross_track_m)),
+            euler_cmd_rad: [
+                g.map_or(0.0, |g| f(-g.chi_rad)),
+                f(n.theta_c_rad),
+                f(n.phi_c_rad),
+            ],
+            euler_rate_cmd_rad_s: [f(r.psi_dot_rad_s), f(r.theta_dot_rad_s), f(r.phi_dot_rad_s)],
+            omega_cmd_ma_rad_s: v3(&n.omega_c_ma_rad_s),
+            omega_dot_cmd_ma_rad_s2: v3(&n.omega_dot_d_ma_rad_s2),
+            thrust_common_n: f(n.controls.thrust_n),
+            delta_thrust_n: f(n.controls.delta_thrust_n),
+            elevator_rad: f(n.controls.elevator_rad),
+            aileron_rad: f(n.controls.aileron_rad),
+            newton_iterations: u32::from(n.newton_iterations),
+            newton_residual_n: f(n.newton_residual_n),
+            step_duration_ns: 0,
+        }
+    }
+}
+
+/// A harmless stand-in until the first real model is built in [`Controller::init`].
+fn placeholder_aircraft<T: Real, const NSTRIP: usize>() -> RigidAircraft<T, NSTRIP> {
+    use crate::model::{Engine, Strip};
+    RigidAircraft {
+        strips: [Strip::default(); NSTRIP],
+        engines: [Engine::default(); ENGINE_COUNT],
+        mass_kg: T::one(),
+        inertia_cg_ma_kg_m2: nalgebra::Matrix3::identity(),
+        inertia_rate_ma_kg_m2_s: nalgebra::Matrix3::zeros(),
+        air_density_kg_m3: T::one(),
+        gravity_m_s2: T::zero(),
+        cg_r_m: Vector3::zeros(),
+        c_ma_r: nalgebra::Matrix3::identity(),
+    }
+}

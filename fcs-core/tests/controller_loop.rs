@@ -1,0 +1,242 @@
+//! The full controller (health → shape → mean axes → guidance → NDI → allocation) in closed loop
+//! with a rigid 6-DOF plant: the controller's own onboard model of the undeformed seed wing,
+//! integrated by RK4 and observed through synthetic sensor frames (zero elastic curvature).
+
+use fcs_core::kinematics::{dcm_from_euler_312, quaternion_from_dcm};
+use fcs_core::model::{
+    Controls, RigidAircraft, RigidBodyState, forces_and_moments, rigid_body_rates,
+};
+use fcs_core::vehicle::{self, STATION_COUNT, SeedController};
+use hal::messages::validity;
+use hal::{ActuatorCommand, ControllerMode, MissionUpload, PathSpec, SensorFrame, TurnDirection};
+use nalgebra::Vector3;
+
+const DT_S: f64 = 0.05;
+
+/// Tiny deterministic sensor jitter so the stuck-value checks see a live sensor.
+fn jitter(k: u64, j: usize) -> f64 {
+    let x = ((k as f64) * 12.9898 + (j as f64) * 78.233).sin() * 43758.5453;
+    (x - x.floor()) - 0.5
+}
+
+/// Sensor frame of the rigid undeformed wing in `state` (mean axes = root axes for this shape).
+fn sensor_frame(ac: &RigidAircraft<f64, 24>, s: &RigidBodyState<f64>, k: u64) -> SensorFrame {
+    let c_mi = dcm_from_euler_312(s.euler.psi_rad, s.euler.theta_rad, s.euler.phi_rad);
+    let c_im = c_mi.transpose();
+    // Root point relative to the cg, MA (= R) components.
+    let root_ma = -ac.cg_r_m;
+    let root_i = s.position_i_m + c_im * root_ma;
+    let v_root_i = c_im * (s.velocity_ma_m_s + s.omega_ma_rad_s.cross(&root_ma));
+    let loads = forces_and_moments(ac, &s.motion(), &Controls::default());
+    let specific = (loads.force_ma_n - loads.gravity_force_ma_n) / ac.mass_kg;
+    let q = quaternion_from_dcm(&c_im);
+    let mut f = SensorFrame::EMPTY;
+    f.seq = k as u32;
+    f.time_ns = k * (DT_S * 1e9) as u64;
+    f.valid = validity::ALL;
+    f.strain.station_count = STATION_COUNT as u32;
+    f.strain.station_valid = (1u32 << STATION_COUNT) - 1;
+    for (j, sj) in vehicle::station_arc_lengths::<f64>().iter().enumerate() {
+        f.strain.arc_length_m[j] = *sj as f32;
+        f.strain.curvature_b_per_m[j] = [0.0, (1e-7 * jitter(k, j)) as f32, 0.0];
+        f.strain.temperature_k[j] = 288.0;
+    }
+    let w = s.omega_ma_rad_s;
+    f.imu.angular_rate_r_rad_s = [
+        (w.x + 1e-7 * jitter(k, 40)) as f32,
+        (w.y + 1e-7 * jitter(k, 41)) as f32,
+        (w.z + 1e-7 * jitter(k, 42)) as f32,
+    ];
+    f.imu.specific_force_r_m_s2 = [specific.x as f32, specific.y as f32, specific.z as f32];
+    f.imu.attitude_q_ir = [q[0] as f32, q[1] as f32, q[2] as f32, q[3] as f32];
+    f.gnss.position_i_m = [root_i.x, root_i.y, root_i.z];
+    f.gnss.velocity_i_m_s = [v_root_i.x as f32, v_root_i.y as f32, v_root_i.z as f32];
+    let v_r = s.velocity_ma_m_s + w.cross(&root_ma);
+    f.air.airspeed_m_s = v_r.norm() as f32;
+    f.air.alpha_rad = (-v_r.z).atan2(v_r.y) as f32;
+    f.air.beta_rad = (v_r.x / v_r.norm()).asin() as f32;
+    f
+}
+
+/// The generalised controls that reproduce a command exactly when no engine saturates.
+fn controls_of(cmd: &ActuatorCommand) -> Controls<f64> {
+    let t: Vec<f64> = cmd.thrust_n.iter().map(|x| f64::from(*x)).collect();
+    let mean = t.iter().sum::<f64>() / 5.0;
+    let delta = (-2.0 * t[0] - t[1] + t[3] + 2.0 * t[4]) / 10.0;
+    let (l, r) = (f64::from(cmd.flap_left_rad), f64::from(cmd.flap_right_rad));
+    Controls {
+        thrust_n: mean,
+        delta_thrust_n: delta,
+        elevator_rad: 0.5 * (l + r),
+        aileron_rad: 0.5 * (r - l),
+    }
+}
+
+fn rk4(
+    ac: &RigidAircraft<f64, 24>,
+    s: &RigidBodyState<f64>,
+    u: &Controls<f64>,
+    h: f64,
+) -> RigidBodyState<f64> {
+    let add = |s: &RigidBodyState<f64>, d: &fcs_core::model::RigidBodyRates<f64>, a: f64| {
+        let mut n = *s;
+        n.position_i_m += d.position_dot_i_m_s * a;
+        n.euler.psi_rad += d.euler_rates.psi_dot_rad_s * a;
+        n.euler.theta_rad += d.euler_rates.theta_dot_rad_s * a;
+        n.euler.phi_rad += d.euler_rates.phi_dot_rad_s * a;
+        n.velocity_ma_m_s += d.velocity_dot_ma_m_s2 * a;
+        n.omega_ma_rad_s += d.omega_dot_ma_rad_s2 * a;
+        n
+    };
+    let k1 = rigid_body_rates(ac, s, u).0;
+    let k2 = rigid_body_rates(ac, &add(s, &k1, h / 2.0), u).0;
+    let k3 = rigid_body_rates(ac, &add(s, &k2, h / 2.0), u).0;
+    let k4 = rigid_body_rates(ac, &add(s, &k3, h), u).0;
+    let mut n = *s;
+    for (k, w) in [(&k1, 1.0), (&k2, 2.0), (&k3, 2.0), (&k4, 1.0)] {
+        n = add(&n, k, h * w / 6.0);
+    }
+    n
+}
+
+struct Loop {
+    ctl: SeedController<f64>,
+    plant: RigidAircraft<f64, 24>,
+    state: RigidBodyState<f64>,
+    k: u64,
+}
+
+impl Loop {
+    /// Trimmed level flight along +Y at the origin; `mission` with its altitude given relative
+    /// to the initial cg altitude.
+    fn new(payload_kg: f64, mut mission: MissionUpload, climb_m: f64) -> Self {
+        mission.payload_mass_kg = payload_kg as f32;
+        let cfg = vehicle::seed_config::<f64>(payload_kg).unwrap();
+        let ctl = SeedController::<f64>::init(cfg, &mission).unwrap();
+        let plant = *ctl.aircraft();
+        let trim = *ctl.last_ndi();
+        let mut state = RigidBodyState {
+            position_i_m: Vector3::zeros(),
+            euler: fcs_core::kinematics::Euler312 {
+                psi_rad: 0.0,
+                theta_rad: trim.theta_c_rad,
+                phi_rad: 0.0,
+            },
+            velocity_ma_m_s: fcs_core::kinematics::c1(trim.theta_c_rad)
+                * Vector3::new(0.0, 12.19, 0.0),
+            omega_ma_rad_s: Vector3::zeros(),
+        };
+        // Put the root at the inertial origin.
+        let c_im = dcm_from_euler_312(0.0, trim.theta_c_rad, 0.0).transpose();
+        state.position_i_m = c_im * plant.cg_r_m;
+        let mut l = Self {
+            ctl,
+            plant,
+            state,
+            k: 0,
+        };
+        let mut m = *l.ctl.mission();
+        m.altitude_cmd_m = (state.position_i_m.z + climb_m) as f32;
+        l.ctl.upload_mission(&m).unwrap();
+        l
+    }
+
+    fn step(&mut self) -> (ActuatorCommand, hal::Telemetry) {
+        let frame = sensor_frame(&self.plant, &self.state, self.k);
+        let out = self.ctl.step(&frame);
+        assert_eq!(out.command.answers_seq, frame.seq);
+        self.state = rk4(&self.plant, &self.state, &controls_of(&out.command), DT_S);
+        self.k += 1;
+        (out.command, out.telemetry)
+    }
+}
+
+fn line_mission() -> MissionUpload {
+    MissionUpload {
+        path: PathSpec::line([0.0, 0.0], [0.0, 1000.0]),
+        ..MissionUpload::default()
+    }
+}
+
+#[test]
+fn at_trim_with_zero_errors_the_commands_equal_the_trim() {
+    let mut l = Loop::new(vehicle::PAYLOAD_LIGHT_KG, line_mission(), 0.0);
+    let trim = *l.ctl.last_ndi();
+    let h0 = l.state.position_i_m.z;
+    let mut normal_steps = 0;
+    for _ in 0..400 {
+        let (cmd, tel) = l.step();
+        if cmd.mode == ControllerMode::Normal {
+            normal_steps += 1;
+            // Equal up to the sensors' f32 quantisation and the injected 1e-7 gyro jitter.
+            let t = trim.controls;
+            let c = controls_of(&cmd);
+            assert!((c.thrust_n - t.thrust_n).abs() < 1e-3, "{c:?} vs {t:?}");
+            assert!(c.delta_thrust_n.abs() < 5e-3, "{c:?}");
+            assert!(
+                (c.elevator_rad - t.elevator_rad).abs() < 1e-4,
+                "{c:?} vs {t:?}"
+            );
+            assert!(c.aileron_rad.abs() < 1e-4, "{c:?}");
+            assert!(tel.newton_iterations <= 2, "{tel:?}");
+        }
+    }
+    // Standby for the recovery run (50 frames), then Normal.
+    assert!(normal_steps >= 340, "{normal_steps}");
+    let dh = l.state.position_i_m.z - h0;
+    assert!(dh.abs() < 1e-3, "altitude drifted {dh} m in 20 s");
+}
+
+#[test]
+fn climb_follows_the_first_order_altitude_law() {
+    let mut l = Loop::new(vehicle::PAYLOAD_LIGHT_KG, line_mission(), 12.19);
+    let h0 = l.state.position_i_m.z;
+    let mut t_normal = None;
+    let mut worst: f64 = 0.0;
+    for k in 0..(500.0 / DT_S) as u64 {
+        let (cmd, _) = l.step();
+        let t = (k + 1) as f64 * DT_S;
+        if cmd.mode == ControllerMode::Normal && t_normal.is_none() {
+            t_normal = Some(t);
+        }
+        if let Some(t0) = t_normal {
+            let tau = t - t0;
+            if tau > 60.0 {
+                let ideal = 12.19 * (1.0 - (-tau / 100.0).exp());
+                worst = worst.max((l.state.position_i_m.z - h0 - ideal).abs());
+            }
+        }
+    }
+    // The first-order law with L_h / V_c = 100 s, to a few centimetres after the transient.
+    assert!(
+        worst < 0.1,
+        "max deviation from 12.19 (1 - exp(-t/100)): {worst} m"
+    );
+    assert!(l.state.euler.theta_rad.is_finite());
+}
+
+#[test]
+fn a_6096_m_circle_is_captured() {
+    let mission = MissionUpload {
+        path: PathSpec::circle([6096.0, 0.0], 6096.0, TurnDirection::Clockwise),
+        ..MissionUpload::default()
+    };
+    let mut l = Loop::new(vehicle::PAYLOAD_LIGHT_KG, mission, 0.0);
+    let h0 = l.state.position_i_m.z;
+    let mut last = (0.0, 0.0);
+    for _ in 0..(900.0 / DT_S) as u64 {
+        let (_, tel) = l.step();
+        let p = l.state.position_i_m;
+        last = (
+            ((p.x - 6096.0).powi(2) + p.y.powi(2)).sqrt() - 6096.0,
+            p.z - h0,
+        );
+        assert!(tel.command_flags & hal::messages::command_flags::YAW_SATURATED == 0);
+    }
+    assert!(last.0.abs() < 2.0, "Delta R after 900 s: {} m", last.0);
+    assert!(
+        last.1.abs() < 0.2,
+        "altitude error after 900 s: {} m",
+        last.1
+    );
+}
