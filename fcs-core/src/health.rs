@@ -196,7 +196,9 @@ pub struct HealthConfig<T> {
     /// many consecutive frames is stuck; 0 disables the check for that channel.
     pub stuck_frames: [u32; CHANNEL_COUNT],
     /// Stuck checks run only "while flying": GNSS horizontal speed or airspeed at least this
-    /// (m/s). Below it the repeat counters are reset.
+    /// (m/s); the GNSS-position check needs the ground speed itself (a headwind equal to the
+    /// airspeed legitimately freezes the position). Below it the repeat counters are reset. The
+    /// position check's frame count must exceed the number of control frames per GNSS update.
     pub stuck_min_speed_m_s: T,
     /// Largest tolerated number of missing sequence numbers before a frame; more makes the frame
     /// unusable (any gap is still reported).
@@ -235,13 +237,14 @@ impl<T: Real> HealthConfig<T> {
     /// rates ≤ 2 rad/s, specific force ≤ 50 m/s², quaternion norm within 1 %, |X|, |Y| ≤ 1000 km,
     /// Z in [−1 km, 30 km], velocity ≤ 100 m/s, airspeed in [0, 60] m/s, |α|, |β| ≤ 0.6 rad,
     /// |κ| ≤ 0.2 1/m, |s| ≤ 40 m, |γ11| ≤ 0.01, temperature in [150, 400] K, any station count,
-    /// at least 1 healthy station, stuck after 100 frames for the IMU rate, GNSS position and
-    /// strain channels (others off) while faster than 2 m/s, gaps up to 4 frames tolerated, no
-    /// interval or age checks (the control period is the runner's setting). Every channel except
-    /// the accelerometer (unused by the control law) is required.
+    /// at least 1 healthy station, stuck after 100 frames for the GNSS position only (others
+    /// off, see [`HealthConfig::with_hardware_stuck_checks`]) while the ground speed is at least
+    /// 2 m/s, gaps up to 4 frames tolerated, stream resynchronisation after 10 rejected frames,
+    /// no interval or age checks (the control period is the runner's setting). Every channel
+    /// except the accelerometer (unused by the control law) is required.
     pub fn seed() -> Self {
         let mut stuck_frames = [0u32; CHANNEL_COUNT];
-        for ch in [Channel::ImuRate, Channel::GnssPosition, Channel::Strain] {
+        for ch in [Channel::GnssPosition] {
             if let Some(s) = stuck_frames.get_mut(ch.index()) {
                 *s = 100;
             }
@@ -270,6 +273,18 @@ impl<T: Real> HealthConfig<T> {
             max_age_ns: 0,
             resync_frames: 10,
         }
+    }
+
+    /// Also check the IMU rate and the strain array for stuck values (`n` identical frames).
+    /// Right for hardware, whose sensors always carry noise; in a noise-free simulation a
+    /// converged steady flight can repeat these values bit for bit and would trip the check.
+    pub fn with_hardware_stuck_checks(mut self, n: u32) -> Self {
+        for ch in [Channel::ImuRate, Channel::Strain] {
+            if let Some(s) = self.stuck_frames.get_mut(ch.index()) {
+                *s = n;
+            }
+        }
+        self
     }
 
     /// Check every field.
@@ -541,7 +556,7 @@ impl<T: Real> HealthMonitor<T> {
 
         // Stuck values, only for new frames while flying.
         if new_frame {
-            let flying = self.flying(frame);
+            let (moving, flying) = self.moving_and_flying(frame);
             if let Some(prev) = self.previous {
                 for ch in Channel::ALL {
                     let n = cfg.stuck_frames.get(ch.index()).copied().unwrap_or(0);
@@ -551,7 +566,12 @@ impl<T: Real> HealthMonitor<T> {
                     ) else {
                         continue;
                     };
-                    if n == 0 || !flying || !channel_repeated(ch, frame, &prev) {
+                    let gate = if ch == Channel::GnssPosition {
+                        moving
+                    } else {
+                        flying
+                    };
+                    if n == 0 || !gate || !channel_repeated(ch, frame, &prev) {
                         *rep = 0;
                     } else {
                         *rep = rep.saturating_add(1);
@@ -599,14 +619,15 @@ impl<T: Real> HealthMonitor<T> {
         }
     }
 
-    /// "Flying" for the stuck checks: finite GNSS horizontal speed or airspeed at least
-    /// `stuck_min_speed_m_s`.
-    fn flying(&self, frame: &SensorFrame) -> bool {
+    /// Gates of the stuck checks: (moving: finite GNSS horizontal speed at least
+    /// `stuck_min_speed_m_s`; flying: moving or finite airspeed at least that).
+    fn moving_and_flying(&self, frame: &SensorFrame) -> (bool, bool) {
         let v_min = self.config.stuck_min_speed_m_s;
         let [vx, vy, _] = frame.gnss.velocity_i_m_s;
         let vg = T::cast_f32(vx).hypot(T::cast_f32(vy));
         let va = T::cast_f32(frame.air.airspeed_m_s);
-        (vg.is_finite_real() && vg >= v_min) || (va.is_finite_real() && va >= v_min)
+        let moving = vg.is_finite_real() && vg >= v_min;
+        (moving, moving || (va.is_finite_real() && va >= v_min))
     }
 
     /// Non-finite and range faults of one non-strain channel (strain: see

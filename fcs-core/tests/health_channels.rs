@@ -275,7 +275,8 @@ fn sequence_gaps_duplicates_and_stale_numbers_are_detected() {
 
 /// Frames 0..start clean, then the channel frozen at frame `start`'s value.
 fn stuck_run(n_frames: u32, edit: impl Fn(&mut SensorFrame, &SensorFrame)) -> Vec<HealthReport> {
-    let mut m = monitor();
+    let mut m =
+        HealthMonitor::<f64>::new(HealthConfig::seed().with_hardware_stuck_checks(100)).unwrap();
     let start = 10;
     let frozen = clean_frame(start);
     (0..n_frames)
@@ -291,7 +292,7 @@ fn stuck_run(n_frames: u32, edit: impl Fn(&mut SensorFrame, &SensorFrame)) -> Ve
 
 #[test]
 fn stuck_channels_are_detected_after_exactly_n_identical_frames() {
-    // Seed: N = 100 identical frames for IMU rate, GNSS position and strain.
+    // N = 100 identical frames for GNSS position (seed) and IMU rate and strain (hardware).
     let n = 100usize;
     let start = 10usize;
     type Edit = fn(&mut SensorFrame, &SensorFrame);
@@ -327,6 +328,33 @@ fn stuck_channels_are_detected_after_exactly_n_identical_frames() {
     // A channel with the check disabled (air data) is never stuck.
     let reports = stuck_run(200, |f, z| f.air = z.air);
     assert!(reports.iter().all(|r| r.faults(Channel::AirData) == 0));
+    // The seed configuration checks only the GNSS position (noise-free simulations may repeat
+    // IMU and strain values in converged steady flight).
+    let mut m = monitor();
+    let z = clean_frame(0);
+    for k in 0..300 {
+        let mut f = clean_frame(k);
+        f.imu.angular_rate_r_rad_s = z.imu.angular_rate_r_rad_s;
+        f.strain.curvature_b_per_m = z.strain.curvature_b_per_m;
+        assert_clean(&m.assess(&f, None));
+    }
+}
+
+#[test]
+fn frozen_position_in_a_headwind_is_not_stuck() {
+    // Airspeed 12.19 m/s but ground speed 0: the position may legitimately stay constant.
+    let mut m = monitor();
+    let z = clean_frame(0);
+    for k in 0..300 {
+        let mut f = clean_frame(k);
+        f.gnss.position_i_m = z.gnss.position_i_m;
+        f.gnss.velocity_i_m_s = [0.0, 0.0, 0.01 * (k as f32).sin()];
+        assert_eq!(
+            m.assess(&f, None).faults(Channel::GnssPosition),
+            0,
+            "frame {k}"
+        );
+    }
 }
 
 #[test]
