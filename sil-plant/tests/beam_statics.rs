@@ -224,3 +224,54 @@ fn non_convergence_is_a_clear_error() {
         statics::StaticError::NotClamped
     );
 }
+
+/// Engine-type follower force supplied through the load interface (`nodal_loads`) gives the
+/// same equilibrium as the same follower force declared as a point load.
+#[test]
+fn nodal_load_interface_matches_follower_point_load() {
+    use sil_plant::beam::physics::{DistributedLoads, ElementKinematics, NodeConfig};
+    struct Thrust(usize, Vector3<f64>);
+    impl DistributedLoads for Thrust {
+        fn element_loads(
+            &self,
+            _m: &BeamModel,
+            _k: &ElementKinematics,
+            _t: f64,
+        ) -> (Vector3<f64>, Vector3<f64>) {
+            (Vector3::zeros(), Vector3::zeros())
+        }
+        fn nodal_loads(
+            &self,
+            _m: &BeamModel,
+            n: usize,
+            cfg: &NodeConfig,
+            _t: f64,
+        ) -> (Vector3<f64>, Vector3<f64>) {
+            if n == self.0 {
+                (cfg.c_bi.transpose() * self.1, Vector3::zeros())
+            } else {
+                (Vector3::zeros(), Vector3::zeros())
+            }
+        }
+    }
+    let f_b = Vector3::new(0.0, 0.0, 2.5e3);
+    let mut a = cantilever(1.0, 12, section(1.0e3, None));
+    a.point_loads.push(PointLoad {
+        node: 12,
+        force_b_n: f_b,
+        ..Default::default()
+    });
+    let sa = statics::solve_static(&a, &NoLoads, &StaticSettings::default()).unwrap();
+    let b = cantilever(1.0, 12, section(1.0e3, None));
+    let sb = statics::solve_static(&b, &Thrust(12, f_b), &StaticSettings::default()).unwrap();
+    let (ta, tb) = (
+        statics::tip_position_r(&a, &sa.state),
+        statics::tip_position_r(&b, &sb.state),
+    );
+    println!("follower tip force: tip {ta:?}");
+    // Large follower deflection (tip rotation above 1 rad) ...
+    assert!(statics::tip_rotation_r(&a, &sa.state).norm() > 1.0);
+    // ... identical through both paths (the interface load is not scaled by the load factor, so
+    // the paths differ only in the continuation history).
+    assert!((ta - tb).norm() < 1e-8, "{ta:?} vs {tb:?}");
+}

@@ -138,6 +138,19 @@ pub trait DistributedLoads {
         kin: &ElementKinematics,
         t_s: f64,
     ) -> (Vector3<f64>, Vector3<f64>);
+
+    /// Additional state- and time-dependent loads at node `n` (e.g. commanded engine thrust),
+    /// inertial components: (force N, moment about the node N m). `cfg` is the node configuration
+    /// (mid-step in dynamics); follower loads use `cfg.c_bi.transpose() * load_b`. Default: none.
+    fn nodal_loads(
+        &self,
+        _model: &BeamModel,
+        _n: usize,
+        _cfg: &NodeConfig,
+        _t_s: f64,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        (Vector3::zeros(), Vector3::zeros())
+    }
 }
 
 /// No distributed loads.
@@ -442,6 +455,8 @@ pub fn assemble_residual(
         }
         let cfg = p.node_config(n, &ZERO6);
         let (f, m) = p.node_local(n, &ZERO6, &cfg);
+        let (fl, ml) = loads.nodal_loads(model, n, &cfg, t);
+        let (f, m) = (f + fl, m + ml);
         for i in 0..3 {
             out[o + i] += f[i] * sf;
             out[o + 3 + i] += m[i] * sm;
@@ -550,9 +565,9 @@ pub fn assemble_jacobian(
         for j in 0..NODE_DOF {
             let mut du = ZERO6;
             du[j] = hn[j];
-            let rp = node_rows(p, n, &du, constrained, sf, sm);
+            let rp = node_rows(model, p, loads, n, &du, constrained, sf, sm);
             du[j] = -hn[j];
-            let rm = node_rows(p, n, &du, constrained, sf, sm);
+            let rm = node_rows(model, p, loads, n, &du, constrained, sf, sm);
             for i in 0..NODE_DOF {
                 let d = (rp[i] - rm[i]) / (2.0 * hn[j]);
                 if d != 0.0 {
@@ -563,8 +578,11 @@ pub fn assemble_jacobian(
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn node_rows(
+    model: &BeamModel,
     p: &dyn LocalProblem,
+    loads: &dyn DistributedLoads,
     n: usize,
     du: &[f64; NODE_DOF],
     constrained: bool,
@@ -576,6 +594,8 @@ fn node_rows(
     }
     let cfg = p.node_config(n, du);
     let (f, m) = p.node_local(n, du, &cfg);
+    let (fl, ml) = loads.nodal_loads(model, n, &cfg, p.time_s());
+    let (f, m) = (f + fl, m + ml);
     [
         f[0] * sf,
         f[1] * sf,
