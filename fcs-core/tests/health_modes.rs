@@ -366,3 +366,67 @@ fn telemetry_and_station_validity_helpers() {
     let v40: [bool; 40] = a.report.station_valid();
     assert_eq!(v40.iter().filter(|b| **b).count(), 5);
 }
+
+#[test]
+fn f32_and_f64_supervisors_agree_through_a_fault_scenario() {
+    let c64 = sup_config();
+    let c32 = SupervisorConfig::<f32> {
+        health: fcs_core::health::HealthConfig::seed(),
+        modes: c64.modes,
+        safe: SafeModeConfig {
+            roll_gain: 0.5,
+            roll_rate_gain_s: 2.0,
+            aileron_limit_rad: 0.1,
+        },
+        allocation: AllocationConfig {
+            thrust_max_n: 150.0,
+            flap_limit_rad: 0.35,
+            aileron_reserve_rad: 0.05,
+            thrust_rate_limit_n_per_step: None,
+            flap_rate_limit_rad_per_step: None,
+            trim_thrust_n: 37.5,
+            trim_elevator_rad: 0.125,
+        },
+    };
+    let mut s64 = Supervisor::new(c64).unwrap();
+    let mut s32 = Supervisor::new(c32).unwrap();
+    let mut modes = Vec::new();
+    for k in 0..40u32 {
+        let mut f = clean_frame(k);
+        if (10..16).contains(&k) {
+            f.valid &= !validity::AIR_DATA;
+        }
+        if k == 25 {
+            f.imu.angular_rate_r_rad_s[0] = f32::NAN;
+        }
+        let d = demand(k);
+        let d32 = ControlDemand {
+            thrust_common_n: d.thrust_common_n as f32,
+            delta_thrust_n: d.delta_thrust_n as f32,
+            elevator_rad: d.elevator_rad as f32,
+            aileron_rad: d.aileron_rad as f32,
+        };
+        s64.assess(&f, None, true);
+        s32.assess(&f, None, true);
+        let o64 = s64.command(&f, Some(&d), 0);
+        let o32 = s32.command(&f, Some(&d32), 0);
+        assert_eq!(o64.mode, o32.mode, "frame {k}");
+        assert_eq!(o64.command.thrust_n, o32.command.thrust_n, "frame {k}");
+        assert!((o64.command.flap_left_rad - o32.command.flap_left_rad).abs() < 1e-6);
+        assert!((o64.command.flap_right_rad - o32.command.flap_right_rad).abs() < 1e-6);
+        modes.push(o64.mode);
+    }
+    // Standby 0-3, Normal 4-9, HoldLast 10-12, Safe 13-19 (bad until 15, then 5 healthy
+    // 16-20 with Normal on the 5th), Normal 20-24, HoldLast 25, Normal 26-39.
+    let expect = |k: usize| match k {
+        0..=3 => M::Standby,
+        4..=9 => M::Normal,
+        10..=12 => M::HoldLast,
+        13..=19 => M::Safe,
+        25 => M::HoldLast,
+        _ => M::Normal,
+    };
+    for (k, m) in modes.iter().enumerate() {
+        assert_eq!(*m, expect(k), "frame {k}");
+    }
+}
