@@ -114,6 +114,16 @@ pub const STRIP_COUNT: usize = NODE_COUNT - 1;
 pub type SeedController<T> =
     crate::controller::Controller<T, STATION_COUNT, NODE_COUNT, MASS_COUNT, STRIP_COUNT>;
 
+/// The flight build's entry point: one step of the f32 seed controller. Non-generic, so a
+/// library build for the flight computer contains the whole monomorphised step (this is what
+/// the `.text` size figure in the README measures).
+pub fn step_seed_f32(
+    controller: &mut SeedController<f32>,
+    frame: &hal::SensorFrame,
+) -> crate::controller::StepOutput {
+    controller.step(frame)
+}
+
 /// The seed vehicle's controller configuration: geometry and sensor layout, mass model with the
 /// given payload estimate, reference §1.3 section aerodynamics, sea-level air, and the seed
 /// gains and limits of every stage.
