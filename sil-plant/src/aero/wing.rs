@@ -132,9 +132,11 @@ impl WingAero {
 
     /// Loads per unit span on strip `i` (B components) from its inertial kinematics. For the
     /// unsteady model `states` / `state_rates` are the whole wing's inflow vectors (length
-    /// [`Self::n_states`]); strip `i`'s rates are written into its range. `jac` is filled only
-    /// by the unsteady model (its `loads` part w.r.t. the **air-relative** motion; add the wind
-    /// chain-rule term of `docs/theory/aero.md` §1 if the wind is non-zero).
+    /// [`Self::n_states`]); strip `i`'s rates are written into its range. `jac` is filled
+    /// completely by the unsteady model and only in its `loads` part by the quasi-steady one.
+    /// Its derivatives are w.r.t. the **air-relative** motion: with a non-zero wind add the
+    /// chain-rule terms of `docs/theory/aero.md` §1 (`dv_dot/domega = -[wind_b]x`, and the
+    /// dependence of `wind_b = c_bi W` on the frame).
     pub fn strip_loads(
         &self,
         i: usize,
