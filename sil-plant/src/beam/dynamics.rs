@@ -29,18 +29,22 @@ pub struct DynamicSettings {
     /// Factor on gravity (1 = on).
     pub gravity_factor: f64,
     /// Rebuild the Jacobian at every Newton iteration (full Newton). When false (default) it is
-    /// built once per step and rebuilt only if the residual falls by less than 10x.
+    /// kept and rebuilt only if the residual falls by less than 10x in an iteration.
     pub full_newton: bool,
+    /// Keep the factorised Jacobian from one step to the next (same step size) until the
+    /// convergence test above asks for a new one (default true).
+    pub reuse_jacobian_across_steps: bool,
 }
 
 impl Default for DynamicSettings {
     fn default() -> Self {
         DynamicSettings {
             max_iterations: 20,
-            tolerance: 1e-12,
+            tolerance: 1e-14,
             point_load_factor: 1.0,
             gravity_factor: 1.0,
             full_newton: false,
+            reuse_jacobian_across_steps: true,
         }
     }
 }
@@ -179,6 +183,8 @@ pub struct Integrator {
     pub last_iterations: usize,
     /// Jacobian evaluations (assembly + LU) of the last step.
     pub last_jacobians: usize,
+    /// Step size the stored factorisation belongs to.
+    jac_valid_h: Option<f64>,
 }
 
 impl Integrator {
@@ -195,6 +201,7 @@ impl Integrator {
             h0: vec![Vector3::zeros(); nn],
             last_iterations: 0,
             last_jacobians: 0,
+            jac_valid_h: None,
         }
     }
 
@@ -225,8 +232,9 @@ impl Integrator {
         let mut res = f64::INFINITY;
         let mut converged = false;
         let mut iters = 0;
-        let mut have_jac = false;
+        let mut have_jac = self.settings.reuse_jacobian_across_steps && self.jac_valid_h == Some(h);
         self.last_jacobians = 0;
+        let mut fresh = false;
         for it in 0..=self.settings.max_iterations {
             {
                 let p = StepProblem {
@@ -243,8 +251,9 @@ impl Integrator {
                 };
                 physics::assemble_residual(model, &p, loads, &mut self.ws.residual);
                 let r = self.ws.residual.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-                // Stop at the tolerance, or when Newton stagnates at round-off.
-                if r < self.settings.tolerance || (it > 1 && r < 1e-9 && r >= 0.5 * res) {
+                // Stop at the tolerance, or when Newton with a fresh Jacobian stagnates at
+                // round-off.
+                if r < self.settings.tolerance || (fresh && it > 1 && r < 1e-9 && r >= 0.5 * res) {
                     res = r;
                     converged = true;
                     iters = it;
@@ -255,12 +264,15 @@ impl Integrator {
                 if !r.is_finite() || it == self.settings.max_iterations {
                     break;
                 }
+                fresh = false;
                 if !have_jac || self.settings.full_newton || slow {
+                    fresh = true;
                     physics::assemble_jacobian(model, &p, loads, &mut self.ws.jac);
                     if self.ws.jac.factorize().is_err() {
                         break;
                     }
                     have_jac = true;
+                    self.jac_valid_h = Some(h);
                     self.last_jacobians += 1;
                 }
             }
@@ -313,6 +325,7 @@ impl Integrator {
             self.v1[n] = state.v_i_m_s[n];
             self.w1[n] = state.omega_b_rad_s[n];
         }
+        self.jac_valid_h = None;
         let t0 = std::time::Instant::now();
         let p = StepProblem {
             model,
