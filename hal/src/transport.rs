@@ -12,8 +12,8 @@
 //!   message arrives; sequence numbers are checked with [`crate::sequence::SequenceMonitor`];
 //! - [`FcsEndpoint`] (implements the HAL traits of [`crate::traits`]), [`PlantEndpoint`],
 //!   [`RunnerEndpoint`]: the three roles of a software-in-the-loop run;
-//! - [`peer_status`], [`list_nodes`], [`cleanup_dead_nodes`]: dead-node detection and cleanup
-//!   through iceoryx2's own node monitoring (never by deleting its files).
+//! - [`peer_status`], [`list_nodes`], [`cleanup_dead_nodes`], [`retire_namespace`]: dead-node
+//!   detection and cleanup through iceoryx2's own node monitoring (never by deleting its files).
 
 mod channel;
 mod endpoints;
@@ -30,7 +30,8 @@ pub use endpoints::{
 pub use error::TransportError;
 pub use namespace::{MAX_RUN_ID_LEN, NAMESPACE_PREFIX, RunNamespace};
 pub use nodes::{
-    CleanupReport, NodeInfo, PeerStatus, TransportNode, cleanup_dead_nodes, list_nodes, peer_status,
+    CleanupReport, NodeInfo, PeerStatus, TransportNode, cleanup_dead_nodes, list_nodes,
+    peer_status, retire_namespace,
 };
 pub use qos::{ChannelQos, PacingMode, ReceivePolicy, TransportQos};
 

@@ -8,7 +8,7 @@ use hal::messages::*;
 use hal::traits::SensorSource;
 use hal::transport::{
     FcsEndpoint, MAX_RUN_ID_LEN, PacingMode, PeerStatus, PlantEndpoint, RunNamespace,
-    TransportError, TransportQos, list_nodes, node_names, peer_status,
+    TransportError, TransportQos, list_nodes, node_names, peer_status, retire_namespace,
 };
 use iceoryx2::prelude::SemanticString;
 
@@ -70,6 +70,29 @@ fn two_namespaces_with_the_same_service_names_do_not_cross_talk() {
         PeerStatus::Alive
     );
     assert_eq!(plant_b.fcs_status().unwrap(), PeerStatus::Alive);
+
+    // Retiring refuses while run A still has its plant, then succeeds.
+    assert!(matches!(
+        retire_namespace(&ns_a),
+        Err(TransportError::Node { .. })
+    ));
+    drop(plant_a);
+    retire_namespace(&ns_a).unwrap();
+    drop((plant_b, fcs_b));
+    retire_namespace(&ns_b).unwrap();
+    for ns in [&ns_a, &ns_b] {
+        assert!(list_nodes(ns).unwrap().is_empty());
+        // Nothing of either run is left in iceoryx2's shared-memory and file locations.
+        for dir in ["/dev/shm", "/tmp/iceoryx2/nodes", "/tmp/iceoryx2/services"] {
+            let Ok(entries) = std::fs::read_dir(dir) else {
+                continue;
+            };
+            for e in entries.flatten() {
+                let name = e.file_name().to_string_lossy().into_owned();
+                assert!(!name.starts_with(ns.prefix()), "left behind: {dir}/{name}");
+            }
+        }
+    }
 }
 
 #[test]

@@ -3,6 +3,8 @@
 //! spinning, and the plant's deadlock guard and peer-loss detection fire.
 #![cfg(feature = "host")]
 
+use hal::transport::retire_namespace;
+
 use std::time::{Duration, Instant};
 
 use hal::messages::*;
@@ -22,70 +24,76 @@ fn frame(k: u32) -> SensorFrame {
 #[test]
 fn overflowed_realtime_subscriber_reports_exact_drop_count() {
     let ns = RunNamespace::unique("overflow").unwrap();
-    let qos = TransportQos::for_mode(PacingMode::Realtime);
-    let buffer = qos.sensor.buffer_size as u32;
-    assert_eq!(buffer, 2);
-    let mut plant = PlantEndpoint::new(&ns, &qos).unwrap();
-    let mut fcs = FcsEndpoint::new(&ns, &qos).unwrap();
-    assert!(plant.wait_for_fcs(Duration::from_secs(2)));
+    {
+        let qos = TransportQos::for_mode(PacingMode::Realtime);
+        let buffer = qos.sensor.buffer_size as u32;
+        assert_eq!(buffer, 2);
+        let mut plant = PlantEndpoint::new(&ns, &qos).unwrap();
+        let mut fcs = FcsEndpoint::new(&ns, &qos).unwrap();
+        assert!(plant.wait_for_fcs(Duration::from_secs(2)));
 
-    plant.publish_sensor_frame(&frame(0)).unwrap();
-    assert_eq!(fcs.try_recv_sensor_frame().unwrap().map(|f| f.seq), Some(0));
+        plant.publish_sensor_frame(&frame(0)).unwrap();
+        assert_eq!(fcs.try_recv_sensor_frame().unwrap().map(|f| f.seq), Some(0));
 
-    // The FCS stalls while 50 frames go out: the 2-deep buffer keeps the newest two.
-    const BURST: u32 = 50;
-    let t0 = Instant::now();
-    for k in 1..=BURST {
-        plant.publish_sensor_frame(&frame(k)).unwrap();
+        // The FCS stalls while 50 frames go out: the 2-deep buffer keeps the newest two.
+        const BURST: u32 = 50;
+        let t0 = Instant::now();
+        for k in 1..=BURST {
+            plant.publish_sensor_frame(&frame(k)).unwrap();
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(1),
+            "realtime sends never block"
+        );
+
+        // Newest wins: frame 50 is returned, 49 was consumed and superseded.
+        assert_eq!(
+            fcs.try_recv_sensor_frame().unwrap().map(|f| f.seq),
+            Some(BURST)
+        );
+        assert_eq!(fcs.try_recv_sensor_frame().unwrap(), None);
+        let m = fcs.sensor_monitor();
+        assert_eq!(
+            m.missing,
+            u64::from(BURST - buffer),
+            "frames 1..=48 were dropped"
+        );
+        assert_eq!((m.received, m.duplicates, m.stale), (3, 0, 0));
+        assert_eq!(fcs.sensor_stats().superseded, 1);
     }
-    assert!(
-        t0.elapsed() < Duration::from_secs(1),
-        "realtime sends never block"
-    );
-
-    // Newest wins: frame 50 is returned, 49 was consumed and superseded.
-    assert_eq!(
-        fcs.try_recv_sensor_frame().unwrap().map(|f| f.seq),
-        Some(BURST)
-    );
-    assert_eq!(fcs.try_recv_sensor_frame().unwrap(), None);
-    let m = fcs.sensor_monitor();
-    assert_eq!(
-        m.missing,
-        u64::from(BURST - buffer),
-        "frames 1..=48 were dropped"
-    );
-    assert_eq!((m.received, m.duplicates, m.stale), (3, 0, 0));
-    assert_eq!(fcs.sensor_stats().superseded, 1);
+    retire_namespace(&ns).unwrap();
 }
 
 #[test]
 fn overflowed_fifo_subscriber_sees_the_buffered_tail_in_order() {
     let ns = RunNamespace::unique("overflow-fifo").unwrap();
-    let qos = ChannelQos {
-        buffer_size: 5,
-        ..ChannelQos::realtime_stream()
+    {
+        let qos = ChannelQos {
+            buffer_size: 5,
+            ..ChannelQos::realtime_stream()
+        }
+        .with_receive(ReceivePolicy::Fifo);
+        let a = TransportNode::new(&ns, "a").unwrap();
+        let b = TransportNode::new(&ns, "b").unwrap();
+        let mut tx = a.publisher::<SensorFrame>("t/frames", &qos).unwrap();
+        let mut rx = b
+            .subscriber::<SensorFrame>("t/frames", &qos, Some(|f: &SensorFrame| f.seq))
+            .unwrap();
+        assert!(tx.wait_for_subscribers(1, Duration::from_secs(2)));
+        tx.send(&frame(100)).unwrap();
+        assert_eq!(rx.try_recv().unwrap().map(|f| f.seq), Some(100));
+        for k in 101..=130 {
+            tx.send(&frame(k)).unwrap();
+        }
+        let mut got = Vec::new();
+        while let Some(f) = rx.try_recv().unwrap() {
+            got.push(f.seq);
+        }
+        assert_eq!(got, vec![126, 127, 128, 129, 130]);
+        assert_eq!(rx.monitor().missing, 25);
+        assert_eq!(rx.stats().superseded, 0);
     }
-    .with_receive(ReceivePolicy::Fifo);
-    let a = TransportNode::new(&ns, "a").unwrap();
-    let b = TransportNode::new(&ns, "b").unwrap();
-    let mut tx = a.publisher::<SensorFrame>("t/frames", &qos).unwrap();
-    let mut rx = b
-        .subscriber::<SensorFrame>("t/frames", &qos, Some(|f: &SensorFrame| f.seq))
-        .unwrap();
-    assert!(tx.wait_for_subscribers(1, Duration::from_secs(2)));
-    tx.send(&frame(100)).unwrap();
-    assert_eq!(rx.try_recv().unwrap().map(|f| f.seq), Some(100));
-    for k in 101..=130 {
-        tx.send(&frame(k)).unwrap();
-    }
-    let mut got = Vec::new();
-    while let Some(f) = rx.try_recv().unwrap() {
-        got.push(f.seq);
-    }
-    assert_eq!(got, vec![126, 127, 128, 129, 130]);
-    assert_eq!(rx.monitor().missing, 25);
-    assert_eq!(rx.stats().superseded, 0);
+    retire_namespace(&ns).unwrap();
 }
 
 /// CPU time consumed by the calling thread so far (Linux schedstat), if available.
@@ -98,85 +106,94 @@ fn thread_cpu_time() -> Option<Duration> {
 #[test]
 fn waiting_times_out_with_none_and_sleeps_meanwhile() {
     let ns = RunNamespace::unique("timeout").unwrap();
-    let qos = TransportQos::for_mode(PacingMode::Lockstep);
-    let _plant = PlantEndpoint::new(&ns, &qos).unwrap();
-    let mut fcs = FcsEndpoint::new(&ns, &qos).unwrap();
+    {
+        let qos = TransportQos::for_mode(PacingMode::Lockstep);
+        let _plant = PlantEndpoint::new(&ns, &qos).unwrap();
+        let mut fcs = FcsEndpoint::new(&ns, &qos).unwrap();
 
-    let timeout = Duration::from_millis(200);
-    let cpu0 = thread_cpu_time();
-    let t0 = Instant::now();
-    let got = fcs.wait_sensor_frame(timeout.as_nanos() as u64).unwrap();
-    let waited = t0.elapsed();
-    let cpu = thread_cpu_time().zip(cpu0).map(|(b, a)| b - a);
-    assert_eq!(got, None);
-    assert!(waited >= timeout, "returned early after {waited:?}");
-    assert!(
-        waited < timeout + Duration::from_millis(150),
-        "overslept: {waited:?}"
-    );
-    assert_eq!(fcs.sensor_stats().timeouts, 1);
-    assert_eq!(
-        fcs.sensor_stats().wakeups,
-        0,
-        "nothing was sent, nothing woke us"
-    );
-    if let Some(cpu) = cpu {
-        println!("CPU time during a {timeout:?} wait: {cpu:?}");
-        assert!(cpu < Duration::from_millis(20), "busy waiting: {cpu:?} CPU");
+        let timeout = Duration::from_millis(200);
+        let cpu0 = thread_cpu_time();
+        let t0 = Instant::now();
+        let got = fcs.wait_sensor_frame(timeout.as_nanos() as u64).unwrap();
+        let waited = t0.elapsed();
+        let cpu = thread_cpu_time().zip(cpu0).map(|(b, a)| b - a);
+        assert_eq!(got, None);
+        assert!(waited >= timeout, "returned early after {waited:?}");
+        assert!(
+            waited < timeout + Duration::from_millis(150),
+            "overslept: {waited:?}"
+        );
+        assert_eq!(fcs.sensor_stats().timeouts, 1);
+        assert_eq!(
+            fcs.sensor_stats().wakeups,
+            0,
+            "nothing was sent, nothing woke us"
+        );
+        if let Some(cpu) = cpu {
+            println!("CPU time during a {timeout:?} wait: {cpu:?}");
+            assert!(cpu < Duration::from_millis(20), "busy waiting: {cpu:?} CPU");
+        }
     }
+    retire_namespace(&ns).unwrap();
 }
 
 #[test]
 fn deadlock_guard_fires_when_the_live_fcs_never_answers() {
     let ns = RunNamespace::unique("guard").unwrap();
-    let qos = TransportQos::for_mode(PacingMode::Lockstep);
-    let mut plant = PlantEndpoint::new(&ns, &qos).unwrap();
-    let _fcs = FcsEndpoint::new(&ns, &qos).unwrap();
-    assert!(plant.wait_for_fcs(Duration::from_secs(2)));
-    assert_eq!(plant.fcs_status().unwrap(), PeerStatus::Alive);
-    let guard = Duration::from_millis(150);
-    plant.set_deadlock_guard(guard);
-    let t0 = Instant::now();
-    match plant.exchange(&frame(0)) {
-        Err(TransportError::DeadlockGuard {
-            expected_seq,
-            waited,
-            ..
-        }) => {
-            assert_eq!(expected_seq, 0);
-            assert!(waited >= guard, "{waited:?}");
+    {
+        let qos = TransportQos::for_mode(PacingMode::Lockstep);
+        let mut plant = PlantEndpoint::new(&ns, &qos).unwrap();
+        let _fcs = FcsEndpoint::new(&ns, &qos).unwrap();
+        assert!(plant.wait_for_fcs(Duration::from_secs(2)));
+        assert_eq!(plant.fcs_status().unwrap(), PeerStatus::Alive);
+        let guard = Duration::from_millis(150);
+        plant.set_deadlock_guard(guard);
+        let t0 = Instant::now();
+        match plant.exchange(&frame(0)) {
+            Err(TransportError::DeadlockGuard {
+                expected_seq,
+                waited,
+                ..
+            }) => {
+                assert_eq!(expected_seq, 0);
+                assert!(waited >= guard, "{waited:?}");
+            }
+            other => panic!("expected the deadlock guard, got {other:?}"),
         }
-        other => panic!("expected the deadlock guard, got {other:?}"),
+        let elapsed = t0.elapsed();
+        assert!(
+            elapsed >= guard && elapsed < guard + Duration::from_millis(200),
+            "{elapsed:?}"
+        );
     }
-    let elapsed = t0.elapsed();
-    assert!(
-        elapsed >= guard && elapsed < guard + Duration::from_millis(200),
-        "{elapsed:?}"
-    );
+    retire_namespace(&ns).unwrap();
 }
 
 #[test]
 fn plant_notices_when_the_fcs_node_goes_away() {
     let ns = RunNamespace::unique("peer-gone").unwrap();
-    let qos = TransportQos::for_mode(PacingMode::Lockstep);
-    let mut plant = PlantEndpoint::new(&ns, &qos).unwrap();
-    let fcs = FcsEndpoint::new(&ns, &qos).unwrap();
-    assert!(plant.wait_for_fcs(Duration::from_secs(2)));
-    drop(fcs);
-    assert_eq!(plant.fcs_status().unwrap(), PeerStatus::Absent);
-    plant.set_deadlock_guard(Duration::from_secs(5));
-    let t0 = Instant::now();
-    match plant.exchange(&frame(0)) {
-        Err(TransportError::PeerGone { peer, status }) => {
-            assert_eq!(peer, node_names::FCS);
-            assert_eq!(status, PeerStatus::Absent);
+    {
+        let qos = TransportQos::for_mode(PacingMode::Lockstep);
+        let mut plant = PlantEndpoint::new(&ns, &qos).unwrap();
+        let fcs = FcsEndpoint::new(&ns, &qos).unwrap();
+        assert!(plant.wait_for_fcs(Duration::from_secs(2)));
+        drop(fcs);
+        assert_eq!(plant.fcs_status().unwrap(), PeerStatus::Absent);
+        plant.set_deadlock_guard(Duration::from_secs(5));
+        let t0 = Instant::now();
+        match plant.exchange(&frame(0)) {
+            Err(TransportError::PeerGone { peer, status }) => {
+                assert_eq!(peer, node_names::FCS);
+                assert_eq!(status, PeerStatus::Absent);
+            }
+            other => panic!("expected PeerGone, got {other:?}"),
         }
-        other => panic!("expected PeerGone, got {other:?}"),
+        // One peer-check interval (50 ms), far below the 5 s guard.
+        assert!(
+            t0.elapsed() < Duration::from_millis(500),
+            "{:?}",
+            t0.elapsed()
+        );
     }
-    // One peer-check interval (50 ms), far below the 5 s guard.
-    assert!(
-        t0.elapsed() < Duration::from_millis(500),
-        "{:?}",
-        t0.elapsed()
-    );
+    retire_namespace(&ns).unwrap();
 }

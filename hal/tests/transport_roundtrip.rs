@@ -3,6 +3,8 @@
 //! payload type defined outside `hal`, and QoS mismatch detection.
 #![cfg(feature = "host")]
 
+use hal::transport::retire_namespace;
+
 use std::time::Duration;
 
 use hal::messages::*;
@@ -81,65 +83,68 @@ fn mission() -> MissionUpload {
 #[test]
 fn every_contract_message_round_trips_over_its_service() {
     let ns = RunNamespace::unique("roundtrip").unwrap();
-    let qos = TransportQos::for_mode(PacingMode::Lockstep);
+    {
+        let qos = TransportQos::for_mode(PacingMode::Lockstep);
 
-    // The runner uploads before the flight software exists: the mission history (depth 1)
-    // must reach the late subscriber.
-    let mut runner = RunnerEndpoint::new(&ns, &qos).unwrap();
-    assert_eq!(
-        runner.upload_mission(&mission()).unwrap(),
-        0,
-        "no subscriber yet"
-    );
+        // The runner uploads before the flight software exists: the mission history (depth 1)
+        // must reach the late subscriber.
+        let mut runner = RunnerEndpoint::new(&ns, &qos).unwrap();
+        assert_eq!(
+            runner.upload_mission(&mission()).unwrap(),
+            0,
+            "no subscriber yet"
+        );
 
-    let mut plant = PlantEndpoint::new(&ns, &qos).unwrap();
-    let mut fcs = FcsEndpoint::new(&ns, &qos).unwrap();
-    assert!(plant.wait_for_fcs(WAIT));
+        let mut plant = PlantEndpoint::new(&ns, &qos).unwrap();
+        let mut fcs = FcsEndpoint::new(&ns, &qos).unwrap();
+        assert!(plant.wait_for_fcs(WAIT));
 
-    assert_eq!(
-        fcs.try_recv_mission().unwrap(),
-        None,
-        "history not handed over yet"
-    );
-    runner.update_connections().unwrap();
-    assert_eq!(fcs.try_recv_mission().unwrap(), Some(mission()));
-    assert_eq!(
-        fcs.try_recv_mission().unwrap(),
-        None,
-        "delivered exactly once"
-    );
+        assert_eq!(
+            fcs.try_recv_mission().unwrap(),
+            None,
+            "history not handed over yet"
+        );
+        runner.update_connections().unwrap();
+        assert_eq!(fcs.try_recv_mission().unwrap(), Some(mission()));
+        assert_eq!(
+            fcs.try_recv_mission().unwrap(),
+            None,
+            "delivered exactly once"
+        );
 
-    // Sensor frame, plant -> FCS.
-    let f = frame(3);
-    assert_eq!(plant.publish_sensor_frame(&f).unwrap(), 1);
-    assert_eq!(fcs.wait_sensor_frame(2_000_000_000).unwrap(), Some(f));
-    assert_eq!(fcs.try_recv_sensor_frame().unwrap(), None);
+        // Sensor frame, plant -> FCS.
+        let f = frame(3);
+        assert_eq!(plant.publish_sensor_frame(&f).unwrap(), 1);
+        assert_eq!(fcs.wait_sensor_frame(2_000_000_000).unwrap(), Some(f));
+        assert_eq!(fcs.try_recv_sensor_frame().unwrap(), None);
 
-    // Actuator command, FCS -> plant.
-    fcs.send_actuator_command(&command(3)).unwrap();
-    assert_eq!(plant.wait_command_for(3).unwrap(), command(3));
+        // Actuator command, FCS -> plant.
+        fcs.send_actuator_command(&command(3)).unwrap();
+        assert_eq!(plant.wait_command_for(3).unwrap(), command(3));
 
-    // Telemetry, FCS -> runner.
-    fcs.send_telemetry(&telemetry(3)).unwrap();
-    assert_eq!(runner.wait_telemetry(WAIT).unwrap(), Some(telemetry(3)));
+        // Telemetry, FCS -> runner.
+        fcs.send_telemetry(&telemetry(3)).unwrap();
+        assert_eq!(runner.wait_telemetry(WAIT).unwrap(), Some(telemetry(3)));
 
-    // A second mission replaces the first; the FCS subscriber is connected now.
-    let mut second = mission();
-    second.mission_id = 43;
-    second.path = PathSpec::line([0.0, 0.0], [1.0, 1.0]);
-    assert_eq!(runner.upload_mission(&second).unwrap(), 1);
-    assert_eq!(fcs.try_recv_mission().unwrap(), Some(second));
+        // A second mission replaces the first; the FCS subscriber is connected now.
+        let mut second = mission();
+        second.mission_id = 43;
+        second.path = PathSpec::line([0.0, 0.0], [1.0, 1.0]);
+        assert_eq!(runner.upload_mission(&second).unwrap(), 1);
+        assert_eq!(fcs.try_recv_mission().unwrap(), Some(second));
 
-    // The host clock is monotonic and in nanoseconds.
-    let t0 = fcs.now_ns();
-    std::thread::sleep(Duration::from_millis(2));
-    let t1 = fcs.now_ns();
-    assert!(t1 >= t0 + 2_000_000, "{t0} -> {t1}");
+        // The host clock is monotonic and in nanoseconds.
+        let t0 = fcs.now_ns();
+        std::thread::sleep(Duration::from_millis(2));
+        let t1 = fcs.now_ns();
+        assert!(t1 >= t0 + 2_000_000, "{t0} -> {t1}");
 
-    // Every sequence monitor saw exactly one in-order message.
-    assert_eq!(fcs.sensor_monitor().received, 1);
-    assert_eq!(plant.command_monitor().received, 1);
-    assert_eq!(runner.telemetry_monitor().received, 1);
+        // Every sequence monitor saw exactly one in-order message.
+        assert_eq!(fcs.sensor_monitor().received, 1);
+        assert_eq!(plant.command_monitor().received, 1);
+        assert_eq!(runner.telemetry_monitor().received, 1);
+    }
+    retire_namespace(&ns).unwrap();
 }
 
 /// A payload defined outside `hal`, as the plant's ground truth will be.
@@ -156,50 +161,57 @@ struct Truth {
 #[test]
 fn generic_channel_carries_a_foreign_payload_with_sequence_monitoring() {
     let ns = RunNamespace::unique("generic").unwrap();
-    let qos = ChannelQos::lockstep_stream();
-    let producer = TransportNode::new(&ns, "plant").unwrap();
-    let consumer = TransportNode::new(&ns, "recorder").unwrap();
-    let mut tx = producer
-        .publisher::<Truth>("flexwing/ground_truth", &qos)
-        .unwrap();
-    let mut rx = consumer
-        .subscriber::<Truth>("flexwing/ground_truth", &qos, Some(|t: &Truth| t.seq))
-        .unwrap();
-    assert!(tx.wait_for_subscribers(1, WAIT));
-    let sent: Vec<Truth> = [0u32, 1, 2, 4, 4, 5]
-        .iter()
-        .map(|&k| Truth {
-            seq: k,
-            flags: 1 << k,
-            position_i_m: [f64::from(k), -1.0, 18_288.0],
-            tip_deflection_m: [0.5 * k as f32, 0.0],
-        })
-        .collect();
-    for t in &sent {
-        assert_eq!(tx.send(t).unwrap(), 1);
+    {
+        let qos = ChannelQos::lockstep_stream();
+        let producer = TransportNode::new(&ns, "plant").unwrap();
+        let consumer = TransportNode::new(&ns, "recorder").unwrap();
+        let mut tx = producer
+            .publisher::<Truth>("flexwing/ground_truth", &qos)
+            .unwrap();
+        let mut rx = consumer
+            .subscriber::<Truth>("flexwing/ground_truth", &qos, Some(|t: &Truth| t.seq))
+            .unwrap();
+        assert!(tx.wait_for_subscribers(1, WAIT));
+        let sent: Vec<Truth> = [0u32, 1, 2, 4, 4, 5]
+            .iter()
+            .map(|&k| Truth {
+                seq: k,
+                flags: 1 << k,
+                position_i_m: [f64::from(k), -1.0, 18_288.0],
+                tip_deflection_m: [0.5 * k as f32, 0.0],
+            })
+            .collect();
+        for t in &sent {
+            assert_eq!(tx.send(t).unwrap(), 1);
+        }
+        let mut got = Vec::new();
+        while let Some(t) = rx.wait(Duration::from_millis(200)).unwrap() {
+            got.push(t);
+        }
+        assert_eq!(got, sent, "FIFO, lossless, bit-exact");
+        let m = rx.monitor();
+        // 0 1 2 [3 missing] 4 4(dup) 5
+        assert_eq!((m.received, m.missing, m.duplicates, m.stale), (6, 1, 1, 0));
+        assert_eq!(tx.sent(), 6);
+        assert_eq!(rx.stats().received, 6);
     }
-    let mut got = Vec::new();
-    while let Some(t) = rx.wait(Duration::from_millis(200)).unwrap() {
-        got.push(t);
-    }
-    assert_eq!(got, sent, "FIFO, lossless, bit-exact");
-    let m = rx.monitor();
-    // 0 1 2 [3 missing] 4 4(dup) 5
-    assert_eq!((m.received, m.missing, m.duplicates, m.stale), (6, 1, 1, 0));
-    assert_eq!(tx.sent(), 6);
-    assert_eq!(rx.stats().received, 6);
+    retire_namespace(&ns).unwrap();
 }
 
 #[test]
 fn mismatched_pacing_modes_refuse_to_connect() {
     let ns = RunNamespace::unique("mismatch").unwrap();
-    let _plant = PlantEndpoint::new(&ns, &TransportQos::for_mode(PacingMode::Lockstep)).unwrap();
-    // The sensor service exists without safe overflow; a realtime FCS requires it.
-    match FcsEndpoint::new(&ns, &TransportQos::for_mode(PacingMode::Realtime)) {
-        Err(TransportError::Service { service, .. }) => {
-            assert_eq!(service, hal::transport::services::SENSOR_FRAMES)
+    {
+        let _plant =
+            PlantEndpoint::new(&ns, &TransportQos::for_mode(PacingMode::Lockstep)).unwrap();
+        // The sensor service exists without safe overflow; a realtime FCS requires it.
+        match FcsEndpoint::new(&ns, &TransportQos::for_mode(PacingMode::Realtime)) {
+            Err(TransportError::Service { service, .. }) => {
+                assert_eq!(service, hal::transport::services::SENSOR_FRAMES)
+            }
+            Err(e) => panic!("unexpected error {e}"),
+            Ok(_) => panic!("a realtime FCS connected to a lockstep plant"),
         }
-        Err(e) => panic!("unexpected error {e}"),
-        Ok(_) => panic!("a realtime FCS connected to a lockstep plant"),
     }
+    retire_namespace(&ns).unwrap();
 }

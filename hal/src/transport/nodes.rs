@@ -135,6 +135,39 @@ pub fn cleanup_dead_nodes(namespace: &RunNamespace) -> Result<CleanupReport, Tra
     })
 }
 
+/// Release what a finished run leaves behind: cleans up dead nodes, then — if no node of the
+/// namespace remains — removes the namespace's node-counter segment, the one iceoryx2 resource
+/// that outlives every node by design (16 bytes in `/dev/shm` per namespace, which would pile up
+/// over many runs). Fails with [`TransportError::Node`] while any node is still registered.
+///
+/// Call it once, after every process of the run has exited (e.g. the runner after joining its
+/// children); a process that creates a node in the namespace concurrently would lose its
+/// node-id counter. Uses iceoryx2's own removal function, never file deletion.
+#[allow(unsafe_code)]
+pub fn retire_namespace(namespace: &RunNamespace) -> Result<(), TransportError> {
+    cleanup_dead_nodes(namespace)?;
+    let config = namespace.config();
+    let remaining = list_with_config(&config)?;
+    if !remaining.is_empty() {
+        return Err(TransportError::Node {
+            detail: std::format!(
+                "namespace {namespace} still has {} node(s): {:?}",
+                remaining.len(),
+                remaining
+                    .iter()
+                    .map(|n| n.name.as_str())
+                    .collect::<Vec<_>>()
+            ),
+        });
+    }
+    // SAFETY: iceoryx2 requires that no other process uses this namespace during the removal;
+    // no node is registered in it (checked just above) and the caller guarantees that the run
+    // is over, so nothing can be creating one.
+    unsafe { iceoryx2::testing::remove_global_mgmt_segment::<IpcService>(&config) }
+        .map(|_| ())
+        .map_err(|e| node_error("removing the namespace segment", e))
+}
+
 /// An iceoryx2 node of one process in a run namespace; the factory of typed channels.
 ///
 /// The node installs no signal handlers (the process keeps its default SIGINT/SIGTERM
