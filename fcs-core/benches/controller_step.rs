@@ -7,36 +7,14 @@
 //! instruction count per step is (I(N2) − I(N1)) / (N2 − N1)).
 
 use fcs_core::Real;
-use fcs_core::vehicle::{self, STATION_COUNT, SeedController};
-use hal::messages::validity;
+#[path = "../tests/support/mod.rs"]
+mod support;
+
+use fcs_core::vehicle::{self, SeedController};
 use hal::{ControllerMode, MissionUpload, PathSpec, SensorFrame, TurnDirection};
 use std::hint::black_box;
 use std::time::Instant;
-
-fn frame(k: u64) -> SensorFrame {
-    let mut f = SensorFrame::EMPTY;
-    f.seq = k as u32;
-    f.time_ns = k * 50_000_000;
-    f.valid = validity::ALL;
-    f.strain.station_count = STATION_COUNT as u32;
-    f.strain.station_valid = (1u32 << STATION_COUNT) - 1;
-    for (j, s) in vehicle::station_arc_lengths::<f32>().iter().enumerate() {
-        f.strain.arc_length_m[j] = *s;
-        let bend = -2e-3 * (1.0 - (s.abs() / 36.576)) + 1e-6 * ((k + j as u64) % 7) as f32;
-        f.strain.curvature_b_per_m[j] = [1e-5, bend, 1e-6];
-        f.strain.temperature_k[j] = 288.0;
-    }
-    f.imu.attitude_q_ir = [0.9997, 0.025, 0.0, 0.0];
-    f.imu.angular_rate_r_rad_s = [1e-6 * (k % 5) as f32, 0.0, 1e-4];
-    f.gnss.position_i_m = [0.0, 0.6095 * k as f64, 0.0];
-    f.gnss.velocity_i_m_s = [0.0, 12.19, 0.0];
-    f.air = hal::AirData {
-        airspeed_m_s: 12.19,
-        alpha_rad: 0.05,
-        beta_rad: 0.0,
-    };
-    f
-}
+use support::level_flight_frame as frame;
 
 fn run<T: Real>(label: &str, steps: usize, quiet: bool) {
     let mission = MissionUpload {

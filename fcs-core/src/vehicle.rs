@@ -29,6 +29,12 @@ pub const MASS_PER_LENGTH_KG_M: f64 = 8.929;
 pub const SECTION_INERTIA_KG_M: [f64; 3] = [4.147, 0.691, 3.456];
 /// Signed arc lengths of the five engines, left tip engine first (m).
 pub const ENGINE_ARC_LENGTH_M: [f64; 5] = [-24.384, -12.192, 0.0, 12.192, 24.384];
+/// Spacing of the engines along the span (m): engine k sits at s = (k − 2) × 12.192 m.
+pub const ENGINE_SPACING_M: f64 = 12.192;
+/// Sea-level air density (kg/m³), reference §1.4.
+pub const AIR_DENSITY_KG_M3: f64 = 1.225;
+/// Standard gravity (m/s²).
+pub const GRAVITY_M_S2: f64 = 9.80665;
 /// Light payload (kg), 100 lb.
 pub const PAYLOAD_LIGHT_KG: f64 = 45.35;
 /// Heavy payload (kg), 400 lb.
@@ -148,8 +154,8 @@ pub fn seed_config<T: Real>(
             reference_axis_chord_fraction: T::cast_f64(0.25),
             aero: AeroCoefficients::seed(),
         },
-        air_density_kg_m3: T::cast_f64(1.225),
-        gravity_m_s2: T::cast_f64(9.80665),
+        air_density_kg_m3: T::cast_f64(AIR_DENSITY_KG_M3),
+        gravity_m_s2: T::cast_f64(GRAVITY_M_S2),
         ndi: NdiConfig::seed(),
         supervisor: SupervisorConfig::seed(),
         guidance: GuidanceConfig::seed(),

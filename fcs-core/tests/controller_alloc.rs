@@ -2,8 +2,9 @@
 //! allocator (fcs-core is `no_std` without `alloc`; this checks that nothing sneaks in through a
 //! dependency either).
 
-use fcs_core::vehicle::{self, STATION_COUNT, SeedController};
-use hal::messages::validity;
+mod support;
+
+use fcs_core::vehicle::{self, SeedController};
 use hal::{MissionUpload, PathSpec, SensorFrame, TurnDirection};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -34,26 +35,7 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 fn frame(k: u64) -> SensorFrame {
-    let mut f = SensorFrame::EMPTY;
-    f.seq = k as u32;
-    f.time_ns = k * 50_000_000;
-    f.valid = validity::ALL;
-    f.strain.station_count = STATION_COUNT as u32;
-    f.strain.station_valid = (1u32 << STATION_COUNT) - 1;
-    for (j, s) in vehicle::station_arc_lengths::<f32>().iter().enumerate() {
-        f.strain.arc_length_m[j] = *s;
-        f.strain.curvature_b_per_m[j] = [0.0, -2e-3 + 1e-6 * ((k + j as u64) % 7) as f32, 0.0];
-        f.strain.temperature_k[j] = 288.0;
-    }
-    f.imu.attitude_q_ir = [0.9997, 0.025, 0.0, 0.0];
-    f.imu.angular_rate_r_rad_s = [1e-6 * (k % 5) as f32, 0.0, 0.0];
-    f.gnss.position_i_m = [0.0, 0.6095 * k as f64, 0.0];
-    f.gnss.velocity_i_m_s = [0.0, 12.19, 0.0];
-    f.air = hal::AirData {
-        airspeed_m_s: 12.19,
-        alpha_rad: 0.05,
-        beta_rad: 0.0,
-    };
+    let mut f = support::level_flight_frame(k);
     // Every 97th frame is damaged, so HoldLast and Safe paths run too.
     if k.is_multiple_of(97) {
         f.imu.attitude_q_ir = [f32::NAN; 4];

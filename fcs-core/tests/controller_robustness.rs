@@ -2,42 +2,16 @@
 //! actuator limits. 5 000 cases × 20 frames = 100 000 controller steps over random, extreme and
 //! malformed frames, each case starting from a controller that is flying normally.
 
-use fcs_core::vehicle::{self, STATION_COUNT, SeedController};
-use hal::messages::validity;
+mod support;
+
+use fcs_core::vehicle::{self, SeedController};
 use hal::{ActuatorCommand, ControllerMode, MissionUpload, PathSpec, SensorFrame, TurnDirection};
 use proptest::prelude::*;
 use std::sync::OnceLock;
+use support::level_flight_frame as clean_frame;
 
-const DT_NS: u64 = 50_000_000;
 const THRUST_MAX_N: f32 = 200.0;
 const FLAP_LIMIT_RAD: f32 = 0.35;
-
-/// A plausible level-flight frame (the controller reaches Normal on a run of these).
-fn clean_frame(k: u64) -> SensorFrame {
-    let mut f = SensorFrame::EMPTY;
-    f.seq = k as u32;
-    f.time_ns = k * DT_NS;
-    f.valid = validity::ALL;
-    f.strain.station_count = STATION_COUNT as u32;
-    f.strain.station_valid = (1u32 << STATION_COUNT) - 1;
-    for (j, s) in vehicle::station_arc_lengths::<f32>().iter().enumerate() {
-        f.strain.arc_length_m[j] = *s;
-        f.strain.curvature_b_per_m[j] = [0.0, -2e-3 + 1e-6 * ((k + j as u64) % 7) as f32, 0.0];
-        f.strain.temperature_k[j] = 288.0;
-    }
-    let theta = 0.05f32;
-    f.imu.attitude_q_ir = [(theta / 2.0).cos(), (theta / 2.0).sin(), 0.0, 0.0];
-    f.imu.angular_rate_r_rad_s = [1e-6 * (k % 5) as f32, 0.0, 0.0];
-    f.imu.specific_force_r_m_s2 = [0.0, 0.0, 9.8];
-    f.gnss.position_i_m = [0.0, 12.19 * (k as f64) * 0.05, 0.0];
-    f.gnss.velocity_i_m_s = [0.0, 12.19, 0.0];
-    f.air = hal::AirData {
-        airspeed_m_s: 12.19,
-        alpha_rad: theta,
-        beta_rad: 0.0,
-    };
-    f
-}
 
 /// A controller flying a circle in Normal mode after 80 clean frames (built once, cloned per case).
 fn flying() -> &'static (SeedController<f32>, u64) {
