@@ -90,3 +90,36 @@ fn simulate_free_free_conserves() {
     assert!(v["max_momentum_drift_n_s"].as_f64().unwrap() < 1e-8);
     assert!(v["max_angular_momentum_drift_n_m_s"].as_f64().unwrap() < 1e-7);
 }
+
+#[test]
+fn simulate_writes_csv_time_history() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../validation");
+    let csv = std::env::temp_dir().join(format!("beam_cli_{}.csv", std::process::id()));
+    let out = Command::new(env!("CARGO_BIN_EXE_sil-plant"))
+        .arg("simulate")
+        .arg(dir.join("free-free.toml"))
+        .arg("--csv")
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let _ = std::fs::remove_file(&csv);
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header[0], "t_s");
+    assert!(header.contains(&"total_j") && header.contains(&"angular_momentum_z_i_n_m_s"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    // 10 s at 0.05 s, every 4th step, plus the initial row.
+    assert_eq!(rows.len(), 51);
+    assert!(rows.iter().all(|r| r.len() == header.len()));
+    assert!((rows[50][0] - 10.0).abs() < 1e-9);
+    let e = header.iter().position(|h| *h == "total_j").unwrap();
+    assert!((rows[50][e] - rows[0][e]).abs() < 1e-6 * rows[0][e]);
+}
