@@ -275,3 +275,28 @@ fn nodal_load_interface_matches_follower_point_load() {
     // the paths differ only in the continuation history).
     assert!((ta - tb).norm() < 1e-8, "{ta:?} vs {tb:?}");
 }
+
+/// Small gravity load on a cantilever with a chordwise cg offset: linear theory gives the tip
+/// deflection q L⁴/(8 EI2) and, from the torque per length μ g e, the tip twist μ g e L²/(2 GJ).
+#[test]
+fn gravity_with_cg_offset_matches_linear_theory() {
+    let (l, mu, e, ei, gj, g) = (2.0, 3.0, 0.05, 1.0e6, 2.0e5, 9.80665);
+    let mut sec = section(ei, None);
+    sec.mass_per_length_kg_m = mu;
+    sec.cg_offset_b_m = Vector3::new(0.0, e, 0.0);
+    sec.stiffness_n_m2 = Vector3::new(gj, ei, 10.0 * ei);
+    let mut m = cantilever(l, 32, sec);
+    m.gravity_i_m_s2 = Vector3::new(0.0, 0.0, -g);
+    let s = statics::solve_static(&m, &NoLoads, &StaticSettings::default()).unwrap();
+    let tip = statics::tip_position_r(&m, &s.state);
+    let rot = statics::tip_rotation_r(&m, &s.state);
+    let w = mu * g * l.powi(4) / (8.0 * ei);
+    // cg forward (+2) under gravity (−3): torque about +1 is (e e2) × (−μ g e3) = −μ g e e1.
+    let twist = -mu * g * e * l * l / (2.0 * gj);
+    println!(
+        "tip w {:.6e} (linear {w:.6e}), twist {:.6e} (linear {twist:.6e})",
+        -tip.z, rot.x
+    );
+    assert!((-tip.z / w - 1.0).abs() < 2e-3, "{} vs {w}", -tip.z);
+    assert!((rot.x / twist - 1.0).abs() < 2e-3, "{} vs {twist}", rot.x);
+}
