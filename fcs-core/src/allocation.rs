@@ -344,6 +344,9 @@ pub fn limit_demand<T: Real>(
     if r3 || r4 {
         flags |= command_flags::FLAP_SATURATED;
     }
+    if r1 || r2 || r3 || r4 {
+        flags |= command_flags::INPUT_SANITIZED;
+    }
 
     // Thrust: total thrust first, then the differential.
     let t_max = config.thrust_max_n;
@@ -448,7 +451,7 @@ pub fn sanitize<T: Real>(
             *v = safe;
             rep.non_finite_fields += 1;
             rep.detail |= detail::GUARD_NON_FINITE;
-            rep.flags |= flag;
+            rep.flags |= flag | command_flags::INPUT_SANITIZED;
         } else {
             let (c, moved) = clip(*v, lo, hi);
             if moved {

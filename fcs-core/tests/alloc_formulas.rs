@@ -200,7 +200,10 @@ fn non_finite_demand_components_fall_back_to_trim_then_to_the_previous_step() {
     // Trim: 37.5 N each, de = 0.125, no aileron.
     assert_eq!(cmd.thrust_n, [37.5; 5]);
     assert_eq!((cmd.flap_left_rad, cmd.flap_right_rad), (0.125, 0.125));
-    assert_eq!(rep.flags, cf::THRUST_SATURATED | cf::FLAP_SATURATED);
+    assert_eq!(
+        rep.flags,
+        cf::THRUST_SATURATED | cf::FLAP_SATURATED | cf::INPUT_SANITIZED
+    );
     assert_eq!(
         rep.detail,
         detail::THRUST_NON_FINITE
@@ -235,7 +238,7 @@ fn sanitize_makes_any_message_finite_and_within_limits() {
     assert_eq!(rep.clamped_fields, 3);
     assert_eq!(
         out.flags,
-        cf::NO_REFERENCE_POINT | cf::THRUST_SATURATED | cf::FLAP_SATURATED
+        cf::NO_REFERENCE_POINT | cf::THRUST_SATURATED | cf::FLAP_SATURATED | cf::INPUT_SANITIZED
     );
     // A clean message passes bit-identically.
     let mut ok = ActuatorCommand::NEUTRAL;
@@ -305,4 +308,30 @@ fn f32_allocator_matches_f64_on_exact_values() {
         assert!((c32.flap_right_rad - c64.flap_right_rad).abs() <= 1e-7);
         assert_eq!(r32.flags, r64.flags);
     }
+}
+
+#[test]
+fn non_finite_demands_raise_the_input_sanitized_flag() {
+    use fcs_core::allocation::{AllocationConfig, Allocator, CommandHeader, ControlDemand};
+    use hal::messages::command_flags;
+    let mut a = Allocator::<f64>::new(AllocationConfig::seed()).unwrap();
+    let header = CommandHeader::default();
+    let clean = ControlDemand {
+        thrust_common_n: 30.0,
+        delta_thrust_n: 0.0,
+        elevator_rad: 0.1,
+        aileron_rad: 0.0,
+    };
+    let (cmd, _) = a.allocate(&clean, &header);
+    assert_eq!(cmd.flags & command_flags::INPUT_SANITIZED, 0);
+    let bad = ControlDemand {
+        elevator_rad: f64::NAN,
+        ..clean
+    };
+    let (cmd, _) = a.allocate(&bad, &header);
+    assert_ne!(cmd.flags & command_flags::INPUT_SANITIZED, 0);
+    assert!(
+        (f64::from(cmd.flap_left_rad) - 0.1).abs() < 1e-6,
+        "previous elevator kept: {cmd:?}"
+    );
 }

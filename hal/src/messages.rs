@@ -178,6 +178,9 @@ pub mod command_flags {
     pub const MOMENT_INVERSION_DEGRADED: u32 = 1 << 4;
     /// Guidance found no reference point on the path (fallback law used).
     pub const NO_REFERENCE_POINT: u32 = 1 << 5;
+    /// A non-finite demand or command value was replaced by a safe one (the saturation flag of
+    /// the affected actuator is set as well).
+    pub const INPUT_SANITIZED: u32 = 1 << 6;
 }
 
 /// Actuator demands, answering one [`SensorFrame`]. Held by the plant over the control interval
