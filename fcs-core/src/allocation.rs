@@ -12,7 +12,7 @@
 //! * left flap `δe − δa`, right flap `δe + δa`, both positive trailing edge **down**; `δa > 0`
 //!   lowers the right flap, lifts the right wing and rolls left.
 //!
-//! ## Priority when limits bind (see `docs/theory/controller-health.md`)
+//! ## Priority when limits bind (see `docs/theory/controller.md, Part D`)
 //!
 //! 1. A non-finite demand component is replaced by the value applied at the previous step (or by
 //!    the trim value `T_trim`, `0`, `δe_trim`, `0` before the first step).

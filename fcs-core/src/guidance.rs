@@ -17,7 +17,7 @@
 //! Paths: [`Line`] (infinite, directed), [`Circle`] (clockwise or counter-clockwise seen from
 //! above) and [`Polyline`] (fixed capacity `N` waypoints with leg switching). When no reference
 //! point exists the output [`GuidanceStatus`] says so and a documented fallback aim point is used
-//! (see `docs/theory/controller-guidance.md`):
+//! (see `docs/theory/controller.md, Part B`):
 //!
 //! * farther than `L1` from the path ([`GuidanceStatus::NoReferencePointBeyondL1`]): aim at the
 //!   closest point of the path;
@@ -612,7 +612,7 @@ impl<T: Real, const N: usize> L1Guidance<T, N> {
 /// Inside a circle with `R` up to about `1.1 L1` (and, intermittently saturated, down to `L1/2`),
 /// a vehicle flying against the commanded sense can circle forever: the reference point stays
 /// behind it, `eta` clamps to ±90° toward the centre side, and the maximum demand `2V^2/L1` keeps
-/// it on a wrong-way orbit (see `docs/theory/controller-guidance.md` §8). The monitor accumulates
+/// it on a wrong-way orbit (see `docs/theory/controller.md, Part B` §8). The monitor accumulates
 /// the vehicle's bearing around the centre, signed positive in the commanded sense, as a deficit
 /// `w = min(0, w + Δθ)`. When the vehicle has made a net full orbit the wrong way (`w < -2π`)
 /// it commands a maximum-rate turn away from the centre (`±2V^2/L1_used`, status

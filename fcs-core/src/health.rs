@@ -1,6 +1,6 @@
 //! Input-channel health monitoring and the Normal → HoldLast → Safe mode logic.
 //!
-//! Three layers, each usable on its own (`docs/theory/controller-health.md`):
+//! Three layers, each usable on its own (`docs/theory/controller.md, Part D`):
 //!
 //! * [`HealthMonitor`] validates every input channel of a [`SensorFrame`] — validity bits,
 //!   non-finite values, configured plausibility ranges, bit-identical ("stuck") values on channels
@@ -233,7 +233,7 @@ pub enum HealthConfigError {
 }
 
 impl<T: Real> HealthConfig<T> {
-    /// Seed-vehicle values (project choices, documented in `docs/theory/controller-health.md`):
+    /// Seed-vehicle values (project choices, documented in `docs/theory/controller.md, Part D`):
     /// rates ≤ 2 rad/s, specific force ≤ 50 m/s², quaternion norm within 1 %, |X|, |Y| ≤ 1000 km,
     /// Z in [−1 km, 30 km], velocity ≤ 100 m/s, airspeed in [0, 60] m/s, |α|, |β| ≤ 0.6 rad,
     /// |κ| ≤ 0.2 1/m, |s| ≤ 40 m, |γ11| ≤ 0.01, temperature in [150, 400] K, any station count,
@@ -786,7 +786,7 @@ impl ModeConfig {
     };
 }
 
-/// The mode state machine (`docs/theory/controller-health.md`, "Mode logic").
+/// The mode state machine (`docs/theory/controller.md, Part D`, "Mode logic").
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ModeMachine {
     config: ModeConfig,
@@ -900,7 +900,7 @@ pub struct SafeModeConfig<T> {
 
 impl<T: Real> SafeModeConfig<T> {
     /// `K_φ = 2`, `K_p = 0.5 s`, `|δa| ≤ 0.2 rad` (project choices). Strip theory for the seed
-    /// wing (`docs/theory/controller-health.md`, "Safe-mode law") gives a roll inertia of
+    /// wing (`docs/theory/controller.md, Part D`, "Safe-mode law") gives a roll inertia of
     /// 2.9e5 kg m², roll damping 3.7e6 N m s and aileron moment 3.0e5 N m/rad: the roll mode is
     /// first order (0.08 s) and this law levels the wing with a time constant ≈ 6.5 s, at most
     /// 0.015 rad/s of roll rate while the aileron is limited.

@@ -1,6 +1,6 @@
 //! Rotations, 3-1-2 Euler angles and the Euler-rate relation of paper Eq. 18.
 //!
-//! Conventions (project-wide, see `docs/theory/controller-shape.md`):
+//! Conventions (project-wide, see `docs/theory/controller.md, Part A`):
 //! - `c_ab` (paper C^{AB}) maps components in frame B to components in frame A: `v_a = c_ab v_b`.
 //! - Elementary frame rotations (component transforms of a frame rotated by +a about axis k):
 //!   C1(a) = [[1,0,0],[0,c,s],[0,-s,c]], C2(a) = [[c,0,-s],[0,1,0],[s,0,c]],

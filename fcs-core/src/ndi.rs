@@ -23,7 +23,7 @@
 //!
 //! Every output is clamped to the documented limits of [`NdiConfig`], with a flag when a clamp
 //! acted; finite input never produces NaN (non-finite input holds the previous commands and
-//! raises [`NdiFlags::INVALID_INPUT`]). See `docs/theory/controller-ndi.md`.
+//! raises [`NdiFlags::INVALID_INPUT`]). See `docs/theory/controller.md, Part C`.
 
 mod newton;
 

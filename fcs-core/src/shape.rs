@@ -12,7 +12,7 @@
 //! ```
 //!
 //! integrated from s = 0 outward on BOTH halves (rightward in +s; leftward the same equations in
-//! −s). Method (see `docs/theory/controller-shape.md`):
+//! −s). Method (see `docs/theory/controller.md, Part A`):
 //! - Breakpoints: nodes, valid sensor stations and kinks. Between breakpoints K(s) is smooth (the
 //!   measured curvature is interpolated linearly — or by cubic Hermite, [`Interpolation`] —
 //!   between valid stations; k is constant per straight segment), so the interval is split into
