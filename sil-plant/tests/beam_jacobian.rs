@@ -108,4 +108,21 @@ fn banded_local_jacobian_matches_global_differences() {
     }
     println!("max |J_band - J_global| = {worst:.3e} (max entry {scale:.3e})");
     assert!(worst < 1e-6 * scale, "{worst} vs {scale}");
+
+    // The banded LU (partial pivoting) solves this Jacobian to a small backward error.
+    let mut lu = band.clone();
+    lu.factorize().unwrap();
+    let b: Vec<f64> = (0..n).map(|i| ((i * 7 % 11) as f64 - 5.0) / 5.0).collect();
+    let mut x = b.clone();
+    lu.solve_in_place(&mut x);
+    let mut ax = vec![0.0; n];
+    band.mul_vec(&x, &mut ax);
+    let res = ax
+        .iter()
+        .zip(&b)
+        .map(|(p, q)| (p - q).abs())
+        .fold(0.0, f64::max);
+    let xn = x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    println!("banded LU: max |Jx - b| = {res:.2e}, max |x| = {xn:.2e}");
+    assert!(res < 1e-12 * scale * xn.max(1.0), "{res}");
 }
