@@ -4,7 +4,9 @@
 //! with Peters finite-state inflow, trim, linearized stability and sensor/actuator models.
 //! Physics (residuals, Jacobians, outputs) is kept apart from solvers and I/O.
 
+pub mod actuators;
 pub mod aero;
 pub mod beam;
+pub mod sensors;
 pub mod strict_toml;
 pub mod structure_file;
