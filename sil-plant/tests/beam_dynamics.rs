@@ -248,3 +248,41 @@ fn long_spin_many_revolutions_without_drift() {
     assert!(dl < 1e-10, "{dl}");
     assert!(de < 1e-3, "{de}");
 }
+
+/// Same tumbling case with compliant axial and shear stiffness (index-1 path: compatibility at
+/// the midpoint): momenta to round-off, energy error of second order.
+#[test]
+fn compliant_axial_shear_conserves_and_converges() {
+    let mut m = beam(12, Boundary::FreeFree, 0.05);
+    for seg in &mut m.segments {
+        seg.section.axial_shear_n = [Some(2.0e5), Some(1.0e5), Some(1.0e5)];
+    }
+    let mut errs = Vec::new();
+    for steps in [100, 200, 400] {
+        let h = 1.0 / steps as f64;
+        let mut s = free_state(&m);
+        let i0 = dynamics::invariants(&m, &s);
+        let mut integ = Integrator::new(&m, DynamicSettings::default());
+        let mut max_e: f64 = 0.0;
+        for _ in 0..steps {
+            integ.step(&m, &mut s, h, &NoLoads).unwrap();
+            max_e = max_e.max((dynamics::invariants(&m, &s).total_j() - i0.total_j()).abs());
+        }
+        let i1 = dynamics::invariants(&m, &s);
+        let dp = (i1.momentum_i_n_s - i0.momentum_i_n_s).norm() / i0.momentum_i_n_s.norm();
+        let dl = (i1.angular_momentum_i_n_m_s - i0.angular_momentum_i_n_m_s).norm()
+            / i0.angular_momentum_i_n_m_s.norm();
+        println!(
+            "compliant h {h}: dp {dp:.1e}, dL {dl:.1e}, max dE {max_e:.3e}, strain {:.3e}",
+            i1.strain_j
+        );
+        assert!(dp < 1e-12 && dl < 1e-12);
+        errs.push(max_e);
+    }
+    let o = (errs[1] / errs[2]).log2();
+    println!(
+        "compliant energy error order {:.3} {o:.3}",
+        (errs[0] / errs[1]).log2()
+    );
+    assert!(o > 1.8, "{o}");
+}
