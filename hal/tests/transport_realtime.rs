@@ -197,3 +197,85 @@ fn plant_notices_when_the_fcs_node_goes_away() {
     }
     retire_namespace(&ns).unwrap();
 }
+
+/// Realtime pacing with a flight software slower than the plant: the plant publishes every
+/// 0.5 ms and never blocks, the FCS (2 ms per step) always works on the newest frame, and every
+/// frame is accounted for: returned + superseded + lost (gaps) = published.
+#[test]
+fn realtime_pacing_with_a_slow_fcs_accounts_for_every_frame() {
+    use hal::traits::ActuatorSink;
+    use std::sync::mpsc;
+    use std::thread;
+
+    const N: u32 = 400;
+    let ns = RunNamespace::unique("rt-pacing").unwrap();
+    {
+        let qos = TransportQos::for_mode(PacingMode::Realtime);
+        let (ready_tx, ready_rx) = mpsc::channel();
+        let ns2 = ns.clone();
+        let fcs = thread::spawn(move || {
+            let mut fcs = FcsEndpoint::new(&ns2, &qos).unwrap();
+            ready_tx.send(()).unwrap();
+            let mut returned = 0u64;
+            loop {
+                let Some(f) = fcs.wait_sensor_frame(500_000_000).unwrap() else {
+                    panic!("plant stopped before frame {}", N - 1);
+                };
+                returned += 1;
+                let mut c = ActuatorCommand::NEUTRAL;
+                c.answers_seq = f.seq;
+                fcs.send_actuator_command(&c).unwrap();
+                if f.seq == N - 1 {
+                    break;
+                }
+                thread::sleep(Duration::from_millis(2));
+            }
+            (*fcs.sensor_monitor(), fcs.sensor_stats(), returned)
+        });
+        ready_rx.recv().unwrap();
+        let mut plant = PlantEndpoint::new(&ns, &qos).unwrap();
+        assert!(plant.wait_for_fcs(Duration::from_secs(2)));
+        let mut commands = 0u64;
+        let mut first_answer = None;
+        let mut last_answer = None;
+        let t0 = Instant::now();
+        for k in 0..N {
+            plant.publish_sensor_frame(&frame(k)).unwrap();
+            if let Some(c) = plant.try_recv_command().unwrap() {
+                commands += 1;
+                first_answer.get_or_insert(c.answers_seq);
+                last_answer = Some(c.answers_seq);
+            }
+            thread::sleep(Duration::from_micros(500));
+        }
+        let publish_time = t0.elapsed();
+        let (m, stats, returned) = fcs.join().unwrap();
+        // The answer to the last frame may arrive after the plant's loop; collect it.
+        if last_answer != Some(N - 1) {
+            let c = plant.wait_command_for(N - 1).unwrap();
+            last_answer = Some(c.answers_seq);
+            commands += 1;
+        }
+
+        println!(
+            "realtime: {N} frames in {publish_time:?}; FCS returned {returned}, superseded {}, \
+             lost {}; plant took {commands} commands",
+            stats.superseded, m.missing
+        );
+        // Conservation: every published frame was returned, superseded or lost.
+        assert_eq!(m.received, returned + stats.superseded);
+        assert_eq!(m.received + m.missing, u64::from(N));
+        assert_eq!((m.duplicates, m.stale), (0, 0));
+        assert_eq!(m.last(), Some(N - 1));
+        assert!(
+            m.missing + stats.superseded > 0,
+            "a 2 ms FCS cannot keep up with 0.5 ms"
+        );
+        // The plant saw answers in increasing order, up to the last frame.
+        let cm = plant.command_monitor();
+        assert_eq!((cm.duplicates, cm.stale), (0, 0));
+        assert_eq!(last_answer, Some(N - 1));
+        assert!(commands >= 1 && first_answer.is_some());
+    }
+    retire_namespace(&ns).unwrap();
+}
