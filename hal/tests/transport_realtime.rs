@@ -279,3 +279,42 @@ fn realtime_pacing_with_a_slow_fcs_accounts_for_every_frame() {
     }
     retire_namespace(&ns).unwrap();
 }
+
+/// A wait "forever" (`u64::MAX` ns through the HAL trait) sleeps until a frame published 100 ms
+/// later by another thread wakes it, and costs almost no CPU meanwhile.
+#[test]
+fn waiting_forever_sleeps_until_the_frame_arrives() {
+    use std::sync::mpsc;
+    use std::thread;
+
+    let ns = RunNamespace::unique("forever").unwrap();
+    {
+        let qos = TransportQos::for_mode(PacingMode::Lockstep);
+        let mut fcs = FcsEndpoint::new(&ns, &qos).unwrap();
+        let (ready_tx, ready_rx) = mpsc::channel();
+        let ns2 = ns.clone();
+        let plant = thread::spawn(move || {
+            let mut plant = PlantEndpoint::new(&ns2, &qos).unwrap();
+            assert!(plant.wait_for_fcs(Duration::from_secs(2)));
+            ready_tx.send(()).unwrap();
+            thread::sleep(Duration::from_millis(100));
+            plant.publish_sensor_frame(&frame(5)).unwrap();
+            // Keep the node alive until the frame was taken.
+            thread::sleep(Duration::from_millis(200));
+        });
+        ready_rx.recv().unwrap();
+        let cpu0 = thread_cpu_time();
+        let t0 = Instant::now();
+        let got = fcs.wait_sensor_frame(u64::MAX).unwrap();
+        let waited = t0.elapsed();
+        let cpu = thread_cpu_time().zip(cpu0).map(|(b, a)| b - a);
+        assert_eq!(got.map(|f| f.seq), Some(5));
+        assert!(waited >= Duration::from_millis(80), "{waited:?}");
+        assert!(fcs.sensor_stats().wakeups >= 1);
+        if let Some(cpu) = cpu {
+            assert!(cpu < Duration::from_millis(20), "busy waiting: {cpu:?} CPU");
+        }
+        plant.join().unwrap();
+    }
+    retire_namespace(&ns).unwrap();
+}

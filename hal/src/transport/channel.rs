@@ -22,6 +22,15 @@ use super::error::TransportError;
 use super::qos::{ChannelQos, ReceivePolicy};
 use crate::sequence::SequenceMonitor;
 
+/// `now + timeout`, saturating: `Instant` addition panics on overflow, and callers of the HAL
+/// traits may pass `u64::MAX` nanoseconds to mean "forever" (a year is forever here).
+pub(crate) fn deadline_after(timeout: Duration) -> Instant {
+    let now = Instant::now();
+    now.checked_add(timeout)
+        .or_else(|| now.checked_add(Duration::from_secs(365 * 86_400)))
+        .unwrap_or(now)
+}
+
 /// Extracts the sequence number of a message, for gap and duplicate detection.
 pub type SeqFn<T> = fn(&T) -> u32;
 
@@ -256,7 +265,7 @@ impl<T: Debug + Copy + ZeroCopySend + 'static> ChannelPublisher<T> {
     /// without history loses samples sent before its subscriber exists). Polls the service's
     /// dynamic configuration every millisecond; `false` on timeout.
     pub fn wait_for_subscribers(&self, count: usize, timeout: Duration) -> bool {
-        let deadline = Instant::now() + timeout;
+        let deadline = deadline_after(timeout);
         loop {
             if self.subscriber_count() >= count {
                 return true;
@@ -329,7 +338,7 @@ impl<T: Debug + Copy + ZeroCopySend + 'static> ChannelSubscriber<T> {
     /// The next sample, sleeping on the event listener until one arrives or `timeout` passes
     /// (`Ok(None)`).
     pub fn wait(&mut self, timeout: Duration) -> Result<Option<T>, TransportError> {
-        let deadline = Instant::now() + timeout;
+        let deadline = deadline_after(timeout);
         loop {
             if let Some(value) = self.try_recv()? {
                 return Ok(Some(value));

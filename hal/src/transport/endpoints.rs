@@ -4,7 +4,7 @@
 
 use std::time::{Duration, Instant};
 
-use super::channel::{ChannelPublisher, ChannelStats, ChannelSubscriber};
+use super::channel::{ChannelPublisher, ChannelStats, ChannelSubscriber, deadline_after};
 use super::error::TransportError;
 use super::namespace::RunNamespace;
 use super::nodes::{CleanupReport, PeerStatus, TransportNode};
@@ -227,7 +227,7 @@ impl PlantEndpoint {
     /// and registered its command publisher (sensor frames have no history: a frame sent
     /// earlier would be lost). Polls every millisecond; `false` on timeout.
     pub fn wait_for_fcs(&mut self, timeout: Duration) -> bool {
-        let deadline = Instant::now() + timeout;
+        let deadline = deadline_after(timeout);
         loop {
             if self.sensor.subscriber_count() >= 1 && self.command.publisher_count() >= 1 {
                 self.fcs_seen_alive = true;
@@ -251,7 +251,7 @@ impl PlantEndpoint {
     /// after having been seen), and with [`TransportError::DeadlockGuard`] after the guard time.
     pub fn wait_command_for(&mut self, seq: u32) -> Result<ActuatorCommand, TransportError> {
         let start = Instant::now();
-        let deadline = start + self.deadlock_guard;
+        let deadline = deadline_after(self.deadlock_guard);
         loop {
             let now = Instant::now();
             if now >= deadline {
@@ -381,7 +381,7 @@ impl RunnerEndpoint {
         &mut self,
         timeout: Duration,
     ) -> Result<Option<Telemetry>, TransportError> {
-        let deadline = Instant::now() + timeout;
+        let deadline = deadline_after(timeout);
         loop {
             self.update_connections()?;
             let now = Instant::now();
