@@ -3,4 +3,10 @@
 //! Scenario files, run orchestration (lockstep, realtime, inprocess), recording, summaries and
 //! plots. The binary `sil-runner` is the command-line front end.
 
+pub mod plots;
+pub mod recorder;
+pub mod run;
 pub mod scenario;
+pub mod standin;
+
+pub use run::{Outcome, RunError, RunOptions, Summary, run_scenario};

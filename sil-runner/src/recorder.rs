@@ -1,0 +1,385 @@
+//! CSV recorder: `truth.csv`, `commands.csv`, `telemetry.csv`, `sensors.csv`, one row per
+//! control step, each flushed as it is written (a diverging run keeps every row up to the last
+//! good step). Only simulated quantities are written (no wall-clock values), so the same
+//! scenario gives byte-identical files. Numbers use Rust's shortest round-trip formatting.
+
+use crate::standin::Truth;
+use fcs_core::vehicle::STATION_COUNT;
+use hal::{ActuatorCommand, ControllerMode, SensorFrame, Telemetry};
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::Path;
+
+/// Column names (with units) of `truth.csv`.
+pub fn truth_header() -> Vec<String> {
+    [
+        "time_s",
+        "x_i_m",
+        "y_i_m",
+        "z_i_m",
+        "root_x_i_m",
+        "root_y_i_m",
+        "root_z_i_m",
+        "psi_rad",
+        "theta_rad",
+        "phi_rad",
+        "vx_i_m_s",
+        "vy_i_m_s",
+        "vz_i_m_s",
+        "v1_ma_m_s",
+        "v2_ma_m_s",
+        "v3_ma_m_s",
+        "omega1_ma_rad_s",
+        "omega2_ma_rad_s",
+        "omega3_ma_rad_s",
+        "airspeed_m_s",
+        "alpha_rad",
+        "mass_kg",
+        "altitude_cmd_m",
+        "altitude_error_m",
+        "delta_r_m",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect()
+}
+
+/// Column names of `commands.csv`.
+pub fn commands_header() -> Vec<String> {
+    let mut h: Vec<String> = ["time_s", "answers_seq", "mode", "flags"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    h.extend((0..5).map(|k| format!("thrust{k}_n")));
+    h.extend(
+        [
+            "flap_left_rad",
+            "flap_right_rad",
+            "thrust_mean_n",
+            "delta_thrust_n",
+            "elevator_rad",
+            "aileron_rad",
+        ]
+        .iter()
+        .map(|s| s.to_string()),
+    );
+    h
+}
+
+/// Column names of `telemetry.csv`.
+pub fn telemetry_header() -> Vec<String> {
+    let mut h: Vec<String> = [
+        "time_s",
+        "answers_seq",
+        "mission_id",
+        "mode",
+        "command_flags",
+        "unhealthy_channels",
+        "cg_x_i_m",
+        "cg_y_i_m",
+        "cg_z_i_m",
+        "cg_vx_i_m_s",
+        "cg_vy_i_m_s",
+        "cg_vz_i_m_s",
+        "psi_rad",
+        "theta_rad",
+        "phi_rad",
+        "omega1_ma_rad_s",
+        "omega2_ma_rad_s",
+        "omega3_ma_rad_s",
+        "mass_kg",
+        "lateral_accel_cmd_m_s2",
+        "eta_rad",
+        "chi_rad",
+        "gamma_cmd_rad",
+        "cross_track_m",
+        "psi_cmd_rad",
+        "theta_cmd_rad",
+        "phi_cmd_rad",
+        "psi_dot_cmd_rad_s",
+        "theta_dot_cmd_rad_s",
+        "phi_dot_cmd_rad_s",
+        "omega1_cmd_ma_rad_s",
+        "omega2_cmd_ma_rad_s",
+        "omega3_cmd_ma_rad_s",
+        "omega1_dot_cmd_ma_rad_s2",
+        "omega2_dot_cmd_ma_rad_s2",
+        "omega3_dot_cmd_ma_rad_s2",
+        "thrust_common_n",
+        "delta_thrust_n",
+        "elevator_rad",
+        "aileron_rad",
+        "newton_iterations",
+        "newton_residual_n",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    h.shrink_to_fit();
+    h
+}
+
+/// Column names of `sensors.csv`.
+pub fn sensors_header() -> Vec<String> {
+    let mut h: Vec<String> = [
+        "time_s",
+        "seq",
+        "valid",
+        "gyro1_r_rad_s",
+        "gyro2_r_rad_s",
+        "gyro3_r_rad_s",
+        "accel1_r_m_s2",
+        "accel2_r_m_s2",
+        "accel3_r_m_s2",
+        "q_ir_w",
+        "q_ir_x",
+        "q_ir_y",
+        "q_ir_z",
+        "gnss_x_i_m",
+        "gnss_y_i_m",
+        "gnss_z_i_m",
+        "gnss_vx_i_m_s",
+        "gnss_vy_i_m_s",
+        "gnss_vz_i_m_s",
+        "airspeed_m_s",
+        "alpha_rad",
+        "beta_rad",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for j in 0..STATION_COUNT {
+        for c in 1..=3 {
+            h.push(format!("kappa{c}_s{j:02}_b_per_m"));
+        }
+    }
+    h
+}
+
+/// Mode as a CSV word.
+pub fn mode_name(m: ControllerMode) -> &'static str {
+    match m {
+        ControllerMode::Standby => "standby",
+        ControllerMode::Normal => "normal",
+        ControllerMode::HoldLast => "hold-last",
+        ControllerMode::Safe => "safe",
+    }
+}
+
+/// Least-squares (T, ΔT) of five engine thrusts t_k = T + (k − 2) ΔT.
+pub fn thrust_mean_delta(t: &[f32; 5]) -> (f64, f64) {
+    let t: Vec<f64> = t.iter().map(|x| f64::from(*x)).collect();
+    let mean = t.iter().sum::<f64>() / 5.0;
+    let delta = (-2.0 * t[0] - t[1] + t[3] + 2.0 * t[4]) / 10.0;
+    (mean, delta)
+}
+
+/// Extra truth columns computed by the runner.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TruthExtra {
+    /// Commanded cg altitude (m).
+    pub altitude_cmd_m: f64,
+    /// h − h_c (m).
+    pub altitude_error_m: f64,
+    /// ΔR = R(t) − R_c for a circle (m), `None` otherwise (written as an empty field).
+    pub delta_r_m: Option<f64>,
+}
+
+/// Writes the four CSV files.
+pub struct Recorder {
+    truth: BufWriter<File>,
+    commands: BufWriter<File>,
+    telemetry: BufWriter<File>,
+    sensors: BufWriter<File>,
+    line: String,
+}
+
+fn open(dir: &Path, name: &str, header: &[String]) -> std::io::Result<BufWriter<File>> {
+    let mut w = BufWriter::new(File::create(dir.join(name))?);
+    writeln!(w, "{}", header.join(","))?;
+    w.flush()?;
+    Ok(w)
+}
+
+/// Append `x` and a comma to `s`.
+fn push<T: std::fmt::Display>(s: &mut String, x: T) {
+    use std::fmt::Write as _;
+    let _ = write!(s, "{x},");
+}
+
+impl Recorder {
+    /// Create (truncate) the four files in `dir` and write their header rows.
+    pub fn create(dir: &Path) -> std::io::Result<Self> {
+        Ok(Self {
+            truth: open(dir, "truth.csv", &truth_header())?,
+            commands: open(dir, "commands.csv", &commands_header())?,
+            telemetry: open(dir, "telemetry.csv", &telemetry_header())?,
+            sensors: open(dir, "sensors.csv", &sensors_header())?,
+            line: String::with_capacity(4096),
+        })
+    }
+
+    fn emit(line: &mut String, w: &mut BufWriter<File>) -> std::io::Result<()> {
+        if line.ends_with(',') {
+            line.pop();
+        }
+        line.push('\n');
+        w.write_all(line.as_bytes())?;
+        w.flush()?;
+        line.clear();
+        Ok(())
+    }
+
+    /// One row of each file for the step at `t`.
+    pub fn row(
+        &mut self,
+        t: &Truth,
+        extra: &TruthExtra,
+        frame: &SensorFrame,
+        cmd: &ActuatorCommand,
+        tel: &Telemetry,
+    ) -> std::io::Result<()> {
+        let time_s = t.time_s;
+        // truth.csv
+        let l = &mut self.line;
+        push(l, time_s);
+        for v in t
+            .cg_position_i_m
+            .iter()
+            .chain(t.root_position_i_m.iter())
+            .chain(t.euler_mi_rad.iter())
+            .chain(t.cg_velocity_i_m_s.iter())
+            .chain(t.cg_velocity_ma_m_s.iter())
+            .chain(t.omega_ma_rad_s.iter())
+        {
+            push(l, v);
+        }
+        push(l, t.airspeed_m_s);
+        push(l, t.alpha_rad);
+        push(l, t.mass_kg);
+        push(l, extra.altitude_cmd_m);
+        push(l, extra.altitude_error_m);
+        match extra.delta_r_m {
+            Some(d) => push(l, d),
+            None => l.push(','),
+        }
+        Self::emit(l, &mut self.truth)?;
+
+        // commands.csv
+        push(l, time_s);
+        push(l, cmd.answers_seq);
+        push(l, mode_name(cmd.mode));
+        push(l, cmd.flags);
+        for x in cmd.thrust_n {
+            push(l, x);
+        }
+        push(l, cmd.flap_left_rad);
+        push(l, cmd.flap_right_rad);
+        let (mean, delta) = thrust_mean_delta(&cmd.thrust_n);
+        push(l, mean);
+        push(l, delta);
+        let (fl, fr) = (f64::from(cmd.flap_left_rad), f64::from(cmd.flap_right_rad));
+        push(l, 0.5 * (fl + fr));
+        push(l, 0.5 * (fr - fl));
+        Self::emit(l, &mut self.commands)?;
+
+        // telemetry.csv
+        push(l, time_s);
+        push(l, tel.answers_seq);
+        push(l, tel.mission_id);
+        push(l, mode_name(tel.mode));
+        push(l, tel.command_flags);
+        push(l, tel.unhealthy_channels);
+        for v in tel.cg_position_i_m {
+            push(l, v);
+        }
+        for v in tel
+            .cg_velocity_i_m_s
+            .iter()
+            .chain(tel.euler_mi_rad.iter())
+            .chain(tel.omega_ma_rad_s.iter())
+        {
+            push(l, v);
+        }
+        push(l, tel.mass_kg);
+        push(l, tel.lateral_accel_cmd_m_s2);
+        push(l, tel.eta_rad);
+        push(l, tel.chi_rad);
+        push(l, tel.gamma_cmd_rad);
+        push(l, tel.cross_track_m);
+        for v in tel
+            .euler_cmd_rad
+            .iter()
+            .chain(tel.euler_rate_cmd_rad_s.iter())
+            .chain(tel.omega_cmd_ma_rad_s.iter())
+            .chain(tel.omega_dot_cmd_ma_rad_s2.iter())
+        {
+            push(l, v);
+        }
+        push(l, tel.thrust_common_n);
+        push(l, tel.delta_thrust_n);
+        push(l, tel.elevator_rad);
+        push(l, tel.aileron_rad);
+        push(l, tel.newton_iterations);
+        push(l, tel.newton_residual_n);
+        Self::emit(l, &mut self.telemetry)?;
+
+        // sensors.csv
+        push(l, time_s);
+        push(l, frame.seq);
+        push(l, frame.valid);
+        for v in frame
+            .imu
+            .angular_rate_r_rad_s
+            .iter()
+            .chain(frame.imu.specific_force_r_m_s2.iter())
+            .chain(frame.imu.attitude_q_ir.iter())
+        {
+            push(l, v);
+        }
+        for v in frame.gnss.position_i_m {
+            push(l, v);
+        }
+        for v in frame.gnss.velocity_i_m_s {
+            push(l, v);
+        }
+        push(l, frame.air.airspeed_m_s);
+        push(l, frame.air.alpha_rad);
+        push(l, frame.air.beta_rad);
+        for k in frame.strain.curvature_b_per_m.iter().take(STATION_COUNT) {
+            for v in k {
+                push(l, v);
+            }
+        }
+        Self::emit(l, &mut self.sensors)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thrust_split_inverts_t_plus_i_delta() {
+        let t = [30.0f32, 32.5, 35.0, 37.5, 40.0];
+        let (m, d) = thrust_mean_delta(&t);
+        assert!((m - 35.0).abs() < 1e-12 && (d - 2.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn headers_are_unique_and_carry_units() {
+        for h in [
+            truth_header(),
+            commands_header(),
+            telemetry_header(),
+            sensors_header(),
+        ] {
+            let mut s = h.clone();
+            s.sort();
+            s.dedup();
+            assert_eq!(s.len(), h.len());
+            assert_eq!(h[0], "time_s");
+        }
+        assert_eq!(sensors_header().len(), 22 + 3 * STATION_COUNT);
+    }
+}
