@@ -46,6 +46,19 @@ impl SequenceMonitor {
         }
     }
 
+    /// A monitor that expects the stream to start at `first_seq`, so that messages lost before
+    /// the first one received are counted too (a stream whose numbers start at 0 uses
+    /// `expecting(0)`).
+    pub const fn expecting(first_seq: u32) -> Self {
+        Self {
+            last: Some(first_seq.wrapping_sub(1)),
+            received: 0,
+            missing: 0,
+            duplicates: 0,
+            stale: 0,
+        }
+    }
+
     /// Record `seq` and classify it. Sequence numbers wrap modulo 2³²; a forward jump of less
     /// than 2³¹ is a gap, anything else stale.
     pub fn observe(&mut self, seq: u32) -> SequenceEvent {
@@ -92,6 +105,16 @@ mod tests {
         assert_eq!(m.observe(12), SequenceEvent::Stale);
         assert_eq!(m.observe(16), SequenceEvent::InOrder);
         assert_eq!((m.received, m.missing, m.duplicates, m.stale), (6, 3, 1, 1));
+    }
+
+    #[test]
+    fn an_expecting_monitor_counts_losses_before_the_first_message() {
+        let mut m = SequenceMonitor::expecting(0);
+        assert_eq!(m.observe(3), SequenceEvent::Gap { missing: 3 });
+        assert_eq!(m.observe(4), SequenceEvent::InOrder);
+        let mut n = SequenceMonitor::expecting(0);
+        assert_eq!(n.observe(0), SequenceEvent::InOrder);
+        assert_eq!(n.missing, 0);
     }
 
     #[test]
