@@ -470,11 +470,12 @@ impl StandinPlant {
         Ok(())
     }
 
-    /// Change the payload to `payload_kg` now. Mass, cg and inertia are rebuilt; the motion of
-    /// the structure is continuous: the root keeps its position and attitude, and the new cg
-    /// (displaced by Δr in MA) gets V_cg' = V_cg + Ω × Δr, while Ω is unchanged.
+    /// Change the payload to `payload_kg` now. Mass, cg and inertia are updated for the point
+    /// mass at the root ([`with_payload`]); the motion of the structure is continuous: the root
+    /// keeps its position and attitude, and the new cg (displaced by Δr) gets
+    /// V_cg' = V_cg + Ω × Δr, while Ω is unchanged.
     pub fn set_payload(&mut self, payload_kg: f64) -> Result<(), StandinError> {
-        let new = seed_model(payload_kg)?;
+        let new = with_payload(&self.model, self.payload_kg, payload_kg)?;
         let s = self.state;
         let c_mi = s.motion().c_ma_i;
         let c_ri = self.model.c_ma_r.transpose() * c_mi;
@@ -503,6 +504,42 @@ impl StandinPlant {
         self.state = state;
         Ok(())
     }
+}
+
+/// `ac` (carrying `old_kg` at the root, where the seed vehicle's payload point mass sits) with
+/// the payload changed to `new_kg`: total mass, cg and I_cg updated exactly (parallel-axis
+/// theorem, the point mass's own contribution added or removed), strip and engine positions
+/// re-referred to the new cg. No trim is involved, so any physical payload is accepted.
+pub fn with_payload(
+    ac: &SeedAircraft,
+    old_kg: f64,
+    new_kg: f64,
+) -> Result<SeedAircraft, StandinError> {
+    let dm = new_kg - old_kg;
+    let m0 = ac.mass_kg;
+    let m1 = m0 + dm;
+    if !(new_kg.is_finite() && new_kg >= 0.0 && m1.is_finite() && m1 > 0.0) {
+        return Err(StandinError::Model(format!("payload {new_kg} kg")));
+    }
+    // R components: payload at the root (origin of R).
+    let cg0 = ac.cg_r_m;
+    let cg1 = cg0 * (m0 / m1);
+    let shift = |m: f64, d: Vector3<f64>| (Matrix3::identity() * d.dot(&d) - d * d.transpose()) * m;
+    let c = ac.c_ma_r;
+    let i0_r = c.transpose() * ac.inertia_cg_ma_kg_m2 * c;
+    let i1_r = i0_r + shift(m0, cg0 - cg1) + shift(dm, -cg1);
+    let mut out = *ac;
+    out.mass_kg = m1;
+    out.cg_r_m = cg1;
+    out.inertia_cg_ma_kg_m2 = c * i1_r * c.transpose();
+    let d_ma = c * (cg1 - cg0);
+    for st in out.strips.iter_mut() {
+        st.position_ma_m -= d_ma;
+    }
+    for e in out.engines.iter_mut() {
+        e.position_ma_m -= d_ma;
+    }
+    Ok(out)
 }
 
 /// Tiny deterministic jitter in [−0.5, 0.5) for frame `k`, channel `j`.
@@ -548,6 +585,32 @@ mod tests {
         assert!((t.cg_position_i_m[2] - h0).abs() < 5e-3, "{t:?}");
         assert!((t.root_position_i_m[1] - 121.9).abs() < 1e-3, "{t:?}");
         assert!((t.airspeed_m_s - 12.19).abs() < 1e-3);
+    }
+
+    #[test]
+    fn payload_update_matches_a_rebuilt_model() {
+        let light = seed_model(vehicle::PAYLOAD_LIGHT_KG).unwrap();
+        for target in [0.0, vehicle::PAYLOAD_HEAVY_KG] {
+            let rebuilt = seed_model(target).unwrap();
+            // The rebuilt model carries the f32-rounded payload of the mission message.
+            let m = with_payload(
+                &light,
+                f64::from(vehicle::PAYLOAD_LIGHT_KG as f32),
+                f64::from(target as f32),
+            )
+            .unwrap();
+            assert!((m.mass_kg - rebuilt.mass_kg).abs() < 1e-9 * rebuilt.mass_kg);
+            assert!((m.cg_r_m - rebuilt.cg_r_m).norm() < 1e-9);
+            let di = (m.inertia_cg_ma_kg_m2 - rebuilt.inertia_cg_ma_kg_m2).norm();
+            assert!(di < 1e-9 * rebuilt.inertia_cg_ma_kg_m2.norm(), "{di}");
+            for (a, b) in m.strips.iter().zip(rebuilt.strips.iter()) {
+                assert!((a.position_ma_m - b.position_ma_m).norm() < 1e-9);
+            }
+            for (a, b) in m.engines.iter().zip(rebuilt.engines.iter()) {
+                assert!((a.position_ma_m - b.position_ma_m).norm() < 1e-9);
+            }
+        }
+        assert!(with_payload(&light, 45.35, -1.0).is_err());
     }
 
     #[test]

@@ -1,0 +1,300 @@
+//! `sil-runner run --mode inprocess` against the stand-in rigid plant: the climb follows the
+//! first-order altitude law, runs are byte-for-byte deterministic, bad input exits with code 2
+//! naming the key path, a diverging plant stops with outcome `diverged` keeping its rows, and the
+//! summary carries every documented key.
+
+use sil_runner::run::{Outcome, RunOptions, run_scenario};
+use sil_runner::scenario::Scenario;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// A fresh, empty scratch directory unique to this process and test.
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("sil-runner-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn quiet(out: &Path) -> RunOptions {
+    let mut o = RunOptions::new(out);
+    o.progress = false;
+    o.plots = false;
+    o
+}
+
+/// (header, rows) of a CSV file.
+fn read_csv(p: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(p).unwrap();
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    (header, rows)
+}
+
+fn column(h: &[String], name: &str) -> usize {
+    h.iter()
+        .position(|c| c == name)
+        .unwrap_or_else(|| panic!("no column {name}"))
+}
+
+#[test]
+fn climb_follows_the_first_order_altitude_law() {
+    let mut s = Scenario::load(&repo().join("scenarios/climb-light.toml")).unwrap();
+    s.end_time_s = 120.0;
+    let out = scratch("climb");
+    let mut opts = quiet(&out);
+    opts.plots = true;
+    let sum = run_scenario(&s, "climb-light", &opts).unwrap();
+    assert_eq!(sum.outcome, Outcome::Completed);
+    assert_eq!(sum.steps, 2401, "120 s at 20 Hz, both ends");
+    let (th, truth) = read_csv(&out.join("truth.csv"));
+    let (ch, cmds) = read_csv(&out.join("commands.csv"));
+    assert_eq!(truth.len(), cmds.len());
+    let (it, iz, imode) = (
+        column(&th, "time_s"),
+        column(&th, "z_i_m"),
+        column(&ch, "mode"),
+    );
+    let z0: f64 = truth[0][iz].parse().unwrap();
+    let t_normal: f64 = truth
+        .iter()
+        .zip(cmds.iter())
+        .find(|(_, c)| c[imode] == "normal")
+        .map(|(t, _)| t[it].parse().unwrap())
+        .unwrap();
+    // The controller waits in Standby for its recovery run of healthy frames (~2.5 s).
+    assert!(t_normal > 0.0 && t_normal < 5.0, "{t_normal}");
+    let (mut worst_late, mut worst) = (0.0f64, 0.0f64);
+    for r in &truth {
+        let t: f64 = r[it].parse().unwrap();
+        let tau = t - t_normal;
+        if tau < 0.0 {
+            continue;
+        }
+        let dh = r[iz].parse::<f64>().unwrap() - z0;
+        let e = (dh - 12.19 * (1.0 - (-tau / 100.0).exp())).abs();
+        worst = worst.max(e);
+        if tau > 60.0 {
+            worst_late = worst_late.max(e);
+        }
+    }
+    // Pitch lag at the start (measured ≈ 0.43 m), then on the 100-s law to centimetres.
+    assert!(worst < 0.6, "max deviation {worst} m");
+    assert!(worst_late < 0.1, "max deviation after 60 s {worst_late} m");
+    // Summary: h − h_c at 120 s is −12.19 e^{−(120 − t_normal)/100} within the same tolerance.
+    let ideal = -12.19 * (-(120.0 - t_normal) / 100.0f64).exp();
+    assert!((sum.final_altitude_error_m - ideal).abs() < 0.1, "{sum:?}");
+    assert!(
+        (sum.max_abs_altitude_error_m - 12.19).abs() < 0.01,
+        "{sum:?}"
+    );
+    assert!(sum.final_delta_r_m.is_none() && sum.yaw_saturation_time_s.is_none());
+    for plot in [
+        "ground_track",
+        "altitude",
+        "pitch",
+        "thrust",
+        "flaps",
+        "delta_thrust",
+        "roll",
+    ] {
+        let svg = std::fs::read_to_string(out.join(format!("{plot}.svg"))).unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.contains("stand-in"),
+            "{plot}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// A short scenario with seeded sensor noise on every channel.
+fn noisy(seed: u64) -> Scenario {
+    let text = std::fs::read_to_string(repo().join("scenarios/climb-light.toml")).unwrap();
+    let text = text.replace("end_time_s = 600.0", "end_time_s = 20.0")
+        + &format!(
+            "\n[sensors]\nseed = {seed}\ncurvature_noise_per_m = 1e-5\ngyro_noise_rad_s = 1e-4\n\
+             accel_noise_m_s2 = 1e-3\ngnss_position_noise_m = 0.02\n\
+             gnss_velocity_noise_m_s = 0.01\n"
+        );
+    Scenario::parse(&text, "noisy.toml").unwrap()
+}
+
+#[test]
+fn runs_are_deterministic_to_the_byte() {
+    let (a, b, c) = (scratch("det-a"), scratch("det-b"), scratch("det-c"));
+    run_scenario(&noisy(7), "noisy", &quiet(&a)).unwrap();
+    run_scenario(&noisy(7), "noisy", &quiet(&b)).unwrap();
+    run_scenario(&noisy(8), "noisy", &quiet(&c)).unwrap();
+    for f in ["truth.csv", "commands.csv", "telemetry.csv", "sensors.csv"] {
+        let (x, y) = (
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+        );
+        assert!(x.len() > 1000, "{f}");
+        assert!(x == y, "{f} differs between identical runs");
+    }
+    // The seed matters: another seed gives other sensor samples.
+    assert_ne!(
+        std::fs::read(a.join("sensors.csv")).unwrap(),
+        std::fs::read(c.join("sensors.csv")).unwrap()
+    );
+    for d in [a, b, c] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+#[test]
+fn bad_input_exits_with_code_2_and_names_the_key() {
+    let dir = scratch("bad");
+    let bad = dir.join("bad.toml");
+    let text = std::fs::read_to_string(repo().join("scenarios/climb-light.toml"))
+        .unwrap()
+        .replace("lh_m = 1219.0", "lh_m = -3.0");
+    std::fs::write(&bad, text).unwrap();
+    let exe = env!("CARGO_BIN_EXE_sil-runner");
+    let o = Command::new(exe)
+        .args(["run", bad.to_str().unwrap(), "--out"])
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("mission.lh_m"), "{err}");
+    assert!(!dir.join("out/truth.csv").exists());
+
+    // An unknown vehicle is refused with its key.
+    let other = dir.join("other.toml");
+    let text = std::fs::read_to_string(repo().join("scenarios/climb-light.toml"))
+        .unwrap()
+        .replace("vehicles/flying-wing.toml", "vehicles/glider.toml");
+    std::fs::write(&other, text).unwrap();
+    let o = Command::new(exe)
+        .args(["run", other.to_str().unwrap(), "--out"])
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("vehicle:"));
+
+    // Process-harness modes are not there yet.
+    let good = repo().join("scenarios/climb-light.toml");
+    let o = Command::new(exe)
+        .args(["run", good.to_str().unwrap(), "--mode", "lockstep", "--out"])
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not implemented yet"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_diverging_plant_stops_with_its_time_and_cause_and_keeps_its_rows() {
+    let dir = scratch("diverge");
+    let file = dir.join("absurd.toml");
+    // A 10-tonne payload appears at t = 5 s: the wing (≈ 700 kg) cannot carry it and falls.
+    let text = std::fs::read_to_string(repo().join("scenarios/climb-light.toml"))
+        .unwrap()
+        .replace("end_time_s = 600.0", "end_time_s = 120.0")
+        + "\n[[events]]\ntime_s = 5.0\ntype = \"payload-step\"\npayload_kg = 10000.0\n\
+           \n[termination]\nmax_abs_altitude_error_m = 50.0\n";
+    std::fs::write(&file, text).unwrap();
+    let out = dir.join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_sil-runner"))
+        .args(["run", file.to_str().unwrap(), "--no-plots", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let sum: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(sum["outcome"], "diverged");
+    let t_stop = sum["sim_time_s"].as_f64().unwrap();
+    assert!(t_stop > 5.0 && t_stop < 120.0, "{sum}");
+    let reason = sum["reason"].as_str().unwrap();
+    assert!(
+        reason.contains("h - h_c") && reason.contains(&format!("t = {t_stop} s")),
+        "{reason}"
+    );
+    // Every file holds the rows up to and including the last good step.
+    let steps = sum["steps"].as_u64().unwrap() as usize;
+    for f in ["truth.csv", "commands.csv", "telemetry.csv", "sensors.csv"] {
+        let (h, rows) = read_csv(&out.join(f));
+        assert_eq!(rows.len(), steps, "{f}");
+        let t_last: f64 = rows[steps - 1][0].parse().unwrap();
+        assert_eq!(t_last, t_stop, "{f}");
+        assert!(rows.iter().all(|r| r.len() == h.len()), "{f}: ragged rows");
+    }
+    let (th, truth) = read_csv(&out.join("truth.csv"));
+    let im = column(&th, "mass_kg");
+    let m_last: f64 = truth[steps - 1][im].parse().unwrap();
+    assert!(m_last > 10_000.0, "payload step applied: {m_last}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_summary_has_every_documented_key() {
+    let mut s = Scenario::load(&repo().join("scenarios/circle-6096-light.toml")).unwrap();
+    s.end_time_s = 10.0;
+    let out = scratch("keys");
+    run_scenario(&s, "circle-6096-light", &quiet(&out)).unwrap();
+    let sum: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "outcome",
+        "reason",
+        "sim_time_s",
+        "wall_time_s",
+        "real_time_factor",
+        "final_altitude_error_m",
+        "max_abs_altitude_error_m",
+        "final_delta_r_m",
+        "max_abs_delta_r_after_s",
+        "yaw_saturation_time_s",
+        "controller_step_us",
+        "deadline_misses",
+        "ipc_round_trip_us",
+        "plant",
+        "mode",
+        "scenario",
+        "title",
+    ] {
+        assert!(sum.get(key).is_some(), "missing {key}: {sum}");
+    }
+    assert_eq!(sum["plant"], "standin-rigid-quasi-steady");
+    assert_eq!(sum["mode"], "inprocess");
+    assert_eq!(sum["scenario"], "circle-6096-light");
+    assert!(sum["ipc_round_trip_us"].is_null());
+    for p in ["p50", "p99", "max"] {
+        assert!(sum["controller_step_us"][p].as_f64().unwrap() > 0.0);
+    }
+    let p = &sum["controller_step_us"];
+    assert!(p["p50"].as_f64() <= p["p99"].as_f64() && p["p99"].as_f64() <= p["max"].as_f64());
+    // Circle: ΔR is zero at the start (the origin lies on the circle, flying along its tangent);
+    // straight flight along the tangent would give y²/2R = 1.22 m after 10 s, turning less.
+    let dr = sum["final_delta_r_m"].as_f64().unwrap();
+    assert!(dr > 0.0 && dr < 1.22, "{dr}");
+    assert_eq!(
+        sum["max_abs_delta_r_after_s"]["after_s"].as_f64(),
+        Some(5.0)
+    );
+    assert_eq!(sum["outcome"], "completed");
+    let _ = std::fs::remove_dir_all(&out);
+}
