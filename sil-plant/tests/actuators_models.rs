@@ -70,8 +70,8 @@ fn rate_limit_caps_the_slope() {
         let s = a.state();
         let flap_slope = (s.flap_left_rad - prev.flap_left_rad) / dt;
         let thrust_slope = (s.thrust_n[0] - prev.thrust_n[0]) / dt;
-        assert!(flap_slope <= 1.0 + 1e-12 && flap_slope >= 0.0);
-        assert!(thrust_slope <= 100.0 + 1e-9 && thrust_slope >= 0.0);
+        assert!((0.0..=1.0 + 1e-12).contains(&flap_slope));
+        assert!((0.0..=100.0 + 1e-9).contains(&thrust_slope));
         if (thrust_slope - 100.0).abs() < 1e-9 {
             capped += 1;
         } else {
