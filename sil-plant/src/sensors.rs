@@ -152,6 +152,23 @@ impl PlantSnapshot {
         self.node_c_bi[self.root_node]
     }
 
+    /// Set `root_air_velocity_r_m_s` from the root's inertial velocity and `wind_i_m_s`
+    /// (uniform wind): C^{RI}(V_root − W).
+    pub fn set_root_air_velocity_from_wind(&mut self) {
+        let v_i = self.node_velocity_i_m_s[self.root_node] - self.wind_i_m_s;
+        self.root_air_velocity_r_m_s = self.c_ri() * v_i;
+    }
+
+    /// Set `root_specific_force_r_m_s2` from the root's inertial acceleration and the gravity
+    /// vector (both I components, m/s²): C^{RI}(a − g).
+    pub fn set_root_specific_force(
+        &mut self,
+        acceleration_i_m_s2: &Vector3<f64>,
+        gravity_i_m_s2: &Vector3<f64>,
+    ) {
+        self.root_specific_force_r_m_s2 = self.c_ri() * (acceleration_i_m_s2 - gravity_i_m_s2);
+    }
+
     /// Elastic curvature at signed arc length `s_m`, interpolated linearly between element
     /// midpoints and held constant beyond the outermost midpoints (B components, 1/m). Zero
     /// without elements.

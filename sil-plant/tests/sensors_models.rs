@@ -145,6 +145,17 @@ fn rigid_level_flight_gives_exact_outputs() {
     assert!(t.tip_deflection_m.abs() < 1e-11 && t.tip_position_r_m[1].abs() < 1e-11);
     assert_eq!(t.cg_position_i_m, None);
     assert_eq!(t.root_position_i_m, [root_i.x, root_i.y, root_i.z]);
+
+    // Helpers: unaccelerated flight gives specific force −g, i.e. +g up, rotated into R; a
+    // headwind of 2 m/s along the flight direction adds 2 m/s of airspeed along R axis 2.
+    snap.set_root_specific_force(&Vector3::zeros(), &Vector3::new(0.0, 0.0, -9.80665));
+    assert!((snap.root_specific_force_r_m_s2 - g_r).abs().max() < 1e-15);
+    snap.wind_i_m_s = -v_i * (2.0 / v_i.norm());
+    snap.set_root_air_velocity_from_wind();
+    let expect = c_ri * v_i * (1.0 + 2.0 / v_i.norm());
+    assert!((snap.root_air_velocity_r_m_s - expect).abs().max() < 1e-14);
+    let (sp, _, _) = sil_plant::sensors::air_data_from_velocity(&snap.root_air_velocity_r_m_s);
+    assert!((sp - 14.192).abs() < 1e-13);
 }
 
 #[test]
