@@ -474,3 +474,22 @@ fn inconsistent_snapshots_are_refused() {
     // A refused snapshot does not consume a sequence number.
     assert_eq!(suite.next_seq(), 0);
 }
+
+#[test]
+fn quaternion_round_trip_in_every_shepperd_branch() {
+    // Near-identity (w largest) and near-π rotations about each axis (x, y or z largest), plus
+    // a general one: C → q → C to round-off, w ≥ 0, unit norm.
+    let cases = [
+        c3(0.1),
+        c1(3.1) * c3(0.01),
+        c2(3.13) * c1(0.02),
+        c3(-3.1) * c2(0.03),
+        c2(-2.0) * c1(1.0) * c3(2.5),
+    ];
+    for c in cases {
+        let q = quaternion_from_dcm(&c);
+        let n: f64 = q.iter().map(|a| a * a).sum();
+        assert!((n - 1.0).abs() < 1e-15 && q[0] >= 0.0);
+        assert!((dcm_from_quaternion(&q) - c).abs().max() < 5e-15, "{c}");
+    }
+}
