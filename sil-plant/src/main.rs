@@ -64,15 +64,20 @@ enum Cmd {
     },
 }
 
+/// Structure-file errors (`strict_toml::FileErrors`) as one message without a trailing newline.
+fn file_errors(e: &sil_plant::strict_toml::FileErrors) -> String {
+    e.to_string().trim_end().to_string()
+}
+
 fn load(file: &std::path::Path) -> Result<StructureFile, String> {
-    StructureFile::load(file).map_err(|e| e.to_string())
+    StructureFile::load(file).map_err(|e| file_errors(&e))
 }
 
 fn run(cli: Cli) -> Result<(), String> {
     match cli.cmd {
         Cmd::Static { file, json } => {
             let f = load(&file)?;
-            let model = f.to_model().map_err(|e| e.to_string())?;
+            let model = f.to_model().map_err(|e| file_errors(&e))?;
             let sol = statics::solve_static(&model, &NoLoads, &f.static_settings())
                 .map_err(|e| e.to_string())?;
             let tip = statics::tip_position_r(&model, &sol.state);
@@ -113,7 +118,7 @@ fn run(cli: Cli) -> Result<(), String> {
         }
         Cmd::Modes { file, count, json } => {
             let f = load(&file)?;
-            let model = f.to_model().map_err(|e| e.to_string())?;
+            let model = f.to_model().map_err(|e| file_errors(&e))?;
             let count = count.unwrap_or(f.modes.count);
             let (state, lf) = if f.modes.about == "static" {
                 let sol = statics::solve_static(&model, &NoLoads, &f.static_settings())
@@ -149,7 +154,7 @@ fn run(cli: Cli) -> Result<(), String> {
 
 fn simulate(file: &std::path::Path, csv: Option<PathBuf>, json: bool) -> Result<(), String> {
     let f = load(file)?;
-    let model = f.to_model().map_err(|e| e.to_string())?;
+    let model = f.to_model().map_err(|e| file_errors(&e))?;
     let sim = f
         .simulate
         .clone()

@@ -1,38 +1,20 @@
 //! Structure files (TOML): strict schema for beam models and analysis settings.
 //!
-//! Every key carries its SI unit suffix; unknown keys and non-physical values are errors that
-//! name the key path (e.g. `segments[1].length_m`), and all errors are reported together.
+//! Parsed by the project's shared strict parser [`crate::strict_toml`]: unknown keys (collected
+//! from these serde structs themselves), type errors and non-physical values (the [`Validate`]
+//! implementation below) are all reported together, each naming its key path (e.g.
+//! `segments[1].length_m`). Every key carries its SI unit suffix.
 //! Schema: `docs/structure-files.md`.
 
 use crate::beam::model::{BeamModel, Boundary, LumpedMass, PointLoad, Section, Segment};
 use crate::beam::so3;
 use crate::beam::statics::StaticSettings;
+use crate::strict_toml::{self, FieldError, FileErrors, Validate, Validator};
 use nalgebra::{Matrix3, Vector3};
 use serde::Deserialize;
-use std::fmt;
-
-/// All problems found in a structure file.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FileError {
-    /// One message per problem, each starting with the key path.
-    pub errors: Vec<String>,
-}
-
-impl fmt::Display for FileError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(f, "{} error(s) in structure file:", self.errors.len())?;
-        for e in &self.errors {
-            writeln!(f, "  {e}")?;
-        }
-        Ok(())
-    }
-}
-
-impl std::error::Error for FileError {}
 
 /// `[boundary]` table.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
 pub struct BoundaryFile {
     /// `"clamped-free"` (node 0 clamped) or `"free-free"`.
     #[serde(rename = "type")]
@@ -57,7 +39,6 @@ fn default_axis3() -> [f64; 3] {
 
 /// `[[sections]]` entry.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
 pub struct SectionFile {
     /// Name referenced by segments.
     pub name: String,
@@ -85,7 +66,6 @@ pub struct SectionFile {
 
 /// `[[segments]]` entry, listed from node 0 outwards.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
 pub struct SegmentFile {
     /// Length along the reference line (m).
     pub length_m: f64,
@@ -128,7 +108,6 @@ fn quarter() -> f64 {
 
 /// `[[lumped_masses]]` entry.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
 pub struct LumpedMassFile {
     /// Arc length of the node (m); must coincide with a node.
     pub s_m: f64,
@@ -148,7 +127,6 @@ pub struct LumpedMassFile {
 
 /// `[[point_loads]]` entry.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
 pub struct PointLoadFile {
     /// Arc length of the node (m).
     pub s_m: f64,
@@ -168,7 +146,6 @@ pub struct PointLoadFile {
 
 /// `[static]` table.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
 pub struct StaticFile {
     /// Initial number of load increments.
     #[serde(default = "ten")]
@@ -203,7 +180,6 @@ impl Default for StaticFile {
 
 /// `[modes]` table.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
 pub struct ModesFile {
     /// Number of frequencies to report.
     #[serde(default = "ten")]
@@ -228,7 +204,6 @@ impl Default for ModesFile {
 
 /// `[simulate]` table.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
 pub struct SimulateFile {
     /// Duration (s).
     pub duration_s: f64,
@@ -260,7 +235,6 @@ fn yes() -> bool {
 
 /// A whole structure file.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
 pub struct StructureFile {
     /// Free-text title.
     #[serde(default)]
@@ -290,366 +264,227 @@ pub struct StructureFile {
     pub simulate: Option<SimulateFile>,
 }
 
-const TOP: &[&str] = &[
-    "title",
-    "gravity_i_m_s2",
-    "boundary",
-    "sections",
-    "segments",
-    "lumped_masses",
-    "point_loads",
-    "static",
-    "modes",
-    "simulate",
-];
-const BOUNDARY: &[&str] = &["type", "root_position_i_m", "root_axis1_i", "root_axis3_i"];
-const SECTION: &[&str] = &[
-    "name",
-    "mass_per_length_kg_m",
-    "cg_offset_b_m",
-    "inertia_per_length_kg_m",
-    "torsional_stiffness_n_m2",
-    "flat_bending_stiffness_n_m2",
-    "edgewise_bending_stiffness_n_m2",
-    "axial_stiffness_n",
-    "shear_stiffness_2_n",
-    "shear_stiffness_3_n",
-];
-const SEGMENT: &[&str] = &[
-    "length_m",
-    "elements",
-    "section",
-    "dihedral_rad",
-    "sweep_rad",
-    "kink_twist_rad",
-    "twist_rate_rad_m",
-    "curvature_2_1_m",
-    "curvature_3_1_m",
-    "chord_m",
-    "reference_axis_chord_fraction",
-];
-const LUMPED: &[&str] = &[
-    "s_m",
-    "mass_kg",
-    "offset_b_m",
-    "inertia_b_kg_m2",
-    "change_time_s",
-    "mass_after_kg",
-];
-const LOAD: &[&str] = &[
-    "s_m",
-    "force_i_n",
-    "moment_i_n_m",
-    "force_b_n",
-    "moment_b_n_m",
-];
-const STATIC: &[&str] = &["load_steps", "max_iterations", "tolerance"];
-const MODES: &[&str] = &["count", "about"];
-const SIMULATE: &[&str] = &[
-    "duration_s",
-    "time_step_s",
-    "output_every",
-    "initial_velocity_i_m_s",
-    "initial_angular_velocity_i_rad_s",
-    "start_from",
-    "point_loads_active",
-];
+/// Name used in [`FileErrors`] raised by [`StructureFile::to_model`], which has no file name.
+const MODEL_SOURCE: &str = "structure file";
 
-/// Reports and removes unknown keys of one table.
-fn check_table(v: &mut toml::Value, path: &str, allowed: &[&str], errs: &mut Vec<String>) {
-    if let Some(t) = v.as_table_mut() {
-        let unknown: Vec<String> = t
-            .keys()
-            .filter(|k| !allowed.contains(&k.as_str()))
-            .cloned()
-            .collect();
-        for k in unknown {
-            let p = if path.is_empty() {
-                k.clone()
-            } else {
-                format!("{path}.{k}")
-            };
-            errs.push(format!("{p}: unknown key"));
-            t.remove(&k);
+/// Records an error unless `x` is finite and below π in magnitude (kink angles).
+fn kink_angle(v: &mut Validator, path: &str, x: f64) {
+    if v.finite(path, x) && x.abs() >= std::f64::consts::PI {
+        v.error(path, format!("must be below pi in magnitude, got {x}"));
+    }
+}
+
+/// Records an error unless `x` is at least 1 (counts).
+fn at_least_one(v: &mut Validator, path: &str, x: usize) {
+    if x == 0 {
+        v.error(path, "must be at least 1");
+    }
+}
+
+impl Validate for StructureFile {
+    /// All physical checks; the node-placement checks (which need the discretised model) run
+    /// only when every other value is valid, so that the model can be built safely.
+    fn validate(&self, v: &mut Validator) {
+        let before = v.errors().len();
+        self.check_values(v);
+        if v.errors().len() == before {
+            self.build_model(v);
         }
-    }
-}
-
-fn check_array(v: &mut toml::Value, key: &str, allowed: &[&str], errs: &mut Vec<String>) {
-    if let Some(a) = v.get_mut(key).and_then(|x| x.as_array_mut()) {
-        for (i, item) in a.iter_mut().enumerate() {
-            check_table(item, &format!("{key}[{i}]"), allowed, errs);
-        }
-    }
-}
-
-/// Unknown-key pass over the raw TOML tree: reports all of them with paths and strips them, so
-/// that the typed pass and the physical checks still run and report in the same go.
-fn strip_unknown_keys(v: &mut toml::Value) -> Vec<String> {
-    let mut errs = Vec::new();
-    check_table(v, "", TOP, &mut errs);
-    for (k, allowed) in [
-        ("boundary", BOUNDARY),
-        ("static", STATIC),
-        ("modes", MODES),
-        ("simulate", SIMULATE),
-    ] {
-        if let Some(t) = v.get_mut(k) {
-            check_table(t, k, allowed, &mut errs);
-        }
-    }
-    check_array(v, "sections", SECTION, &mut errs);
-    check_array(v, "segments", SEGMENT, &mut errs);
-    check_array(v, "lumped_masses", LUMPED, &mut errs);
-    check_array(v, "point_loads", LOAD, &mut errs);
-    errs
-}
-
-fn positive(errs: &mut Vec<String>, path: String, x: f64) {
-    if !(x.is_finite() && x > 0.0) {
-        errs.push(format!("{path}: must be positive and finite, got {x}"));
-    }
-}
-fn non_negative(errs: &mut Vec<String>, path: String, x: f64) {
-    if !(x.is_finite() && x >= 0.0) {
-        errs.push(format!("{path}: must be non-negative and finite, got {x}"));
-    }
-}
-fn finite3(errs: &mut Vec<String>, path: String, x: &[f64]) {
-    if x.iter().any(|v| !v.is_finite()) {
-        errs.push(format!("{path}: components must be finite"));
     }
 }
 
 impl StructureFile {
-    /// Parses and validates TOML text; all problems are reported at once.
-    pub fn parse_str(text: &str) -> Result<Self, FileError> {
-        let mut raw: toml::Value = toml::from_str(text).map_err(|e| FileError {
-            errors: vec![format!("TOML syntax: {e}")],
-        })?;
-        let mut errors = strip_unknown_keys(&mut raw);
-        // Typed pass (serde, deny_unknown_fields as a second line of defence).
-        let parsed: Option<StructureFile> = match raw.try_into::<StructureFile>() {
-            Ok(f) => Some(f),
-            Err(e) => {
-                errors.push(format!("type/missing key: {}", e.to_string().trim()));
-                None
-            }
-        };
-        let Some(f) = parsed else {
-            return Err(FileError { errors });
-        };
-        errors.extend(f.semantic_errors());
-        if errors.is_empty() {
-            // Node-placement checks need the discretisation.
-            if let Err(e) = f.to_model() {
-                errors.extend(e.errors);
-            }
-        }
-        if errors.is_empty() {
-            Ok(f)
-        } else {
-            Err(FileError { errors })
-        }
+    /// Parses and validates TOML text with [`strict_toml::parse_str`]; all problems are reported
+    /// at once. `file` names the source in the messages.
+    pub fn parse_str(text: &str, file: &str) -> Result<Self, FileErrors> {
+        strict_toml::parse_str(text, file)
     }
 
-    /// Reads and validates a file.
-    pub fn load(path: &std::path::Path) -> Result<Self, FileError> {
-        let text = std::fs::read_to_string(path).map_err(|e| FileError {
-            errors: vec![format!("{}: {e}", path.display())],
-        })?;
-        Self::parse_str(&text)
+    /// Reads and validates a file with [`strict_toml::parse_file`].
+    pub fn load(path: &std::path::Path) -> Result<Self, FileErrors> {
+        strict_toml::parse_file(path)
     }
 
-    fn semantic_errors(&self) -> Vec<String> {
-        let mut e = Vec::new();
+    /// Value checks that need no discretisation.
+    fn check_values(&self, v: &mut Validator) {
         if !["clamped-free", "free-free"].contains(&self.boundary.kind.as_str()) {
-            e.push(format!(
-                "boundary.type: expected \"clamped-free\" or \"free-free\", got \"{}\"",
-                self.boundary.kind
-            ));
+            v.error(
+                "boundary.type",
+                format!(
+                    "expected \"clamped-free\" or \"free-free\", got \"{}\"",
+                    self.boundary.kind
+                ),
+            );
         }
-        finite3(&mut e, "gravity_i_m_s2".into(), &self.gravity_i_m_s2);
-        finite3(
-            &mut e,
-            "boundary.root_position_i_m".into(),
+        v.finite_all("gravity_i_m_s2", &self.gravity_i_m_s2);
+        v.finite_all(
+            "boundary.root_position_i_m",
             &self.boundary.root_position_i_m,
         );
         let a1 = Vector3::from(self.boundary.root_axis1_i);
         let a3 = Vector3::from(self.boundary.root_axis3_i);
         if a1.norm() < 1e-12 || !a1.norm().is_finite() {
-            e.push("boundary.root_axis1_i: must be a non-zero vector".into());
+            v.error("boundary.root_axis1_i", "must be a non-zero vector");
         }
         if a3.norm() < 1e-12 || !a3.norm().is_finite() {
-            e.push("boundary.root_axis3_i: must be a non-zero vector".into());
+            v.error("boundary.root_axis3_i", "must be a non-zero vector");
         } else if a1.norm() > 1e-12 && (a1.normalize().dot(&a3.normalize())).abs() > 1e-6 {
-            e.push("boundary.root_axis3_i: must be perpendicular to root_axis1_i".into());
+            v.error(
+                "boundary.root_axis3_i",
+                "must be perpendicular to root_axis1_i",
+            );
         }
         if self.sections.is_empty() {
-            e.push("sections: at least one section is required".into());
+            v.error("sections", "at least one section is required");
         }
         for (i, s) in self.sections.iter().enumerate() {
             let p = |k: &str| format!("sections[{i}].{k}");
             if self.sections[..i].iter().any(|o| o.name == s.name) {
-                e.push(format!(
-                    "{}: duplicate section name \"{}\"",
-                    p("name"),
-                    s.name
-                ));
+                v.error(p("name"), format!("duplicate section name \"{}\"", s.name));
             }
-            positive(&mut e, p("mass_per_length_kg_m"), s.mass_per_length_kg_m);
-            for (j, v) in s.inertia_per_length_kg_m.iter().enumerate() {
-                non_negative(&mut e, format!("{}[{j}]", p("inertia_per_length_kg_m")), *v);
+            v.positive(&p("mass_per_length_kg_m"), s.mass_per_length_kg_m);
+            for (j, x) in s.inertia_per_length_kg_m.iter().enumerate() {
+                v.non_negative(&format!("{}[{j}]", p("inertia_per_length_kg_m")), *x);
             }
-            finite3(&mut e, p("cg_offset_b_m"), &s.cg_offset_b_m);
-            positive(
-                &mut e,
-                p("torsional_stiffness_n_m2"),
-                s.torsional_stiffness_n_m2,
-            );
-            positive(
-                &mut e,
-                p("flat_bending_stiffness_n_m2"),
+            v.finite_all(&p("cg_offset_b_m"), &s.cg_offset_b_m);
+            v.positive(&p("torsional_stiffness_n_m2"), s.torsional_stiffness_n_m2);
+            v.positive(
+                &p("flat_bending_stiffness_n_m2"),
                 s.flat_bending_stiffness_n_m2,
             );
-            positive(
-                &mut e,
-                p("edgewise_bending_stiffness_n_m2"),
+            v.positive(
+                &p("edgewise_bending_stiffness_n_m2"),
                 s.edgewise_bending_stiffness_n_m2,
             );
-            for (k, v) in [
+            for (k, x) in [
                 ("axial_stiffness_n", s.axial_stiffness_n),
                 ("shear_stiffness_2_n", s.shear_stiffness_2_n),
                 ("shear_stiffness_3_n", s.shear_stiffness_3_n),
             ] {
-                if let Some(x) = v {
-                    positive(&mut e, p(k), x);
+                if let Some(x) = x {
+                    v.positive(&p(k), x);
                 }
             }
         }
         if self.segments.is_empty() {
-            e.push("segments: at least one segment is required".into());
+            v.error("segments", "at least one segment is required");
         }
         for (i, s) in self.segments.iter().enumerate() {
             let p = |k: &str| format!("segments[{i}].{k}");
-            positive(&mut e, p("length_m"), s.length_m);
-            if s.elements == 0 {
-                e.push(format!("{}: must be at least 1", p("elements")));
-            }
+            v.positive(&p("length_m"), s.length_m);
+            at_least_one(v, &p("elements"), s.elements);
             if !self.sections.iter().any(|x| x.name == s.section) {
-                e.push(format!(
-                    "{}: no section named \"{}\"",
-                    p("section"),
-                    s.section
-                ));
+                v.error(p("section"), format!("no section named \"{}\"", s.section));
             }
-            for (k, v) in [
-                ("dihedral_rad", s.dihedral_rad),
-                ("sweep_rad", s.sweep_rad),
-                ("kink_twist_rad", s.kink_twist_rad),
-            ] {
-                if !(v.is_finite() && v.abs() < std::f64::consts::PI) {
-                    e.push(format!(
-                        "{}: must be finite and below pi in magnitude",
-                        p(k)
-                    ));
-                }
-            }
-            finite3(
-                &mut e,
-                p("twist_rate_rad_m / curvature_*"),
-                &[s.twist_rate_rad_m, s.curvature_2_1_m, s.curvature_3_1_m],
-            );
+            kink_angle(v, &p("dihedral_rad"), s.dihedral_rad);
+            kink_angle(v, &p("sweep_rad"), s.sweep_rad);
+            kink_angle(v, &p("kink_twist_rad"), s.kink_twist_rad);
+            let curvature_finite = [
+                ("twist_rate_rad_m", s.twist_rate_rad_m),
+                ("curvature_2_1_m", s.curvature_2_1_m),
+                ("curvature_3_1_m", s.curvature_3_1_m),
+            ]
+            .map(|(k, x)| v.finite(&p(k), x));
             let kmag =
                 Vector3::new(s.twist_rate_rad_m, s.curvature_2_1_m, s.curvature_3_1_m).norm();
-            if s.elements > 0 && kmag * s.length_m / s.elements as f64 > 1.0 {
-                e.push(format!(
-                    "{}: initial curvature turns more than 1 rad per element; use more elements",
-                    p("elements")
-                ));
+            // One element must not turn by more than ~1 rad (accuracy of the element kinematics).
+            if curvature_finite.iter().all(|&ok| ok)
+                && s.elements > 0
+                && kmag * s.length_m / s.elements as f64 > 1.0
+            {
+                v.error(
+                    p("elements"),
+                    "initial curvature turns more than 1 rad per element; use more elements",
+                );
             }
-            positive(&mut e, p("chord_m"), s.chord_m);
-            let f = s.reference_axis_chord_fraction;
-            if !(0.0..=1.0).contains(&f) {
-                e.push(format!(
-                    "{}: must be in [0, 1], got {f}",
-                    p("reference_axis_chord_fraction")
-                ));
-            }
+            v.positive(&p("chord_m"), s.chord_m);
+            v.in_range(
+                &p("reference_axis_chord_fraction"),
+                s.reference_axis_chord_fraction,
+                0.0,
+                1.0,
+            );
         }
         for (i, m) in self.lumped_masses.iter().enumerate() {
             let p = |k: &str| format!("lumped_masses[{i}].{k}");
-            non_negative(&mut e, p("s_m"), m.s_m);
-            non_negative(&mut e, p("mass_kg"), m.mass_kg);
-            finite3(&mut e, p("offset_b_m"), &m.offset_b_m);
-            for (j, v) in m.inertia_b_kg_m2.iter().enumerate() {
-                non_negative(&mut e, format!("{}[{j}]", p("inertia_b_kg_m2")), *v);
+            v.non_negative(&p("s_m"), m.s_m);
+            v.non_negative(&p("mass_kg"), m.mass_kg);
+            v.finite_all(&p("offset_b_m"), &m.offset_b_m);
+            for (j, x) in m.inertia_b_kg_m2.iter().enumerate() {
+                v.non_negative(&format!("{}[{j}]", p("inertia_b_kg_m2")), *x);
             }
             match (m.change_time_s, m.mass_after_kg) {
                 (Some(t), Some(ma)) => {
-                    non_negative(&mut e, p("change_time_s"), t);
-                    non_negative(&mut e, p("mass_after_kg"), ma);
+                    v.non_negative(&p("change_time_s"), t);
+                    v.non_negative(&p("mass_after_kg"), ma);
                 }
                 (None, None) => {}
-                _ => e.push(format!(
-                    "{}: change_time_s and mass_after_kg must be given together",
-                    p("change_time_s")
-                )),
+                _ => v.error(
+                    p("change_time_s"),
+                    "change_time_s and mass_after_kg must be given together",
+                ),
             }
         }
         for (i, l) in self.point_loads.iter().enumerate() {
             let p = |k: &str| format!("point_loads[{i}].{k}");
-            non_negative(&mut e, p("s_m"), l.s_m);
-            finite3(&mut e, p("force_i_n"), &l.force_i_n);
-            finite3(&mut e, p("moment_i_n_m"), &l.moment_i_n_m);
-            finite3(&mut e, p("force_b_n"), &l.force_b_n);
-            finite3(&mut e, p("moment_b_n_m"), &l.moment_b_n_m);
+            v.non_negative(&p("s_m"), l.s_m);
+            v.finite_all(&p("force_i_n"), &l.force_i_n);
+            v.finite_all(&p("moment_i_n_m"), &l.moment_i_n_m);
+            v.finite_all(&p("force_b_n"), &l.force_b_n);
+            v.finite_all(&p("moment_b_n_m"), &l.moment_b_n_m);
         }
-        if self.statics.load_steps == 0 {
-            e.push("static.load_steps: must be at least 1".into());
-        }
-        if self.statics.max_iterations == 0 {
-            e.push("static.max_iterations: must be at least 1".into());
-        }
-        positive(&mut e, "static.tolerance".into(), self.statics.tolerance);
+        at_least_one(v, "static.load_steps", self.statics.load_steps);
+        at_least_one(v, "static.max_iterations", self.statics.max_iterations);
+        v.positive("static.tolerance", self.statics.tolerance);
         if !["undeformed", "static"].contains(&self.modes.about.as_str()) {
-            e.push(format!(
-                "modes.about: expected \"undeformed\" or \"static\", got \"{}\"",
-                self.modes.about
-            ));
-        }
-        if self.modes.count == 0 {
-            e.push("modes.count: must be at least 1".into());
-        }
-        if let Some(s) = &self.simulate {
-            positive(&mut e, "simulate.duration_s".into(), s.duration_s);
-            positive(&mut e, "simulate.time_step_s".into(), s.time_step_s);
-            if s.output_every == 0 {
-                e.push("simulate.output_every: must be at least 1".into());
-            }
-            if !["undeformed", "static"].contains(&s.start_from.as_str()) {
-                e.push(format!(
-                    "simulate.start_from: expected \"undeformed\" or \"static\", got \"{}\"",
-                    s.start_from
-                ));
-            }
-            finite3(
-                &mut e,
-                "simulate.initial_velocity_i_m_s".into(),
-                &s.initial_velocity_i_m_s,
+            v.error(
+                "modes.about",
+                format!(
+                    "expected \"undeformed\" or \"static\", got \"{}\"",
+                    self.modes.about
+                ),
             );
-            finite3(
-                &mut e,
-                "simulate.initial_angular_velocity_i_rad_s".into(),
+        }
+        at_least_one(v, "modes.count", self.modes.count);
+        if let Some(s) = &self.simulate {
+            v.positive("simulate.duration_s", s.duration_s);
+            v.positive("simulate.time_step_s", s.time_step_s);
+            at_least_one(v, "simulate.output_every", s.output_every);
+            if !["undeformed", "static"].contains(&s.start_from.as_str()) {
+                v.error(
+                    "simulate.start_from",
+                    format!(
+                        "expected \"undeformed\" or \"static\", got \"{}\"",
+                        s.start_from
+                    ),
+                );
+            }
+            v.finite_all("simulate.initial_velocity_i_m_s", &s.initial_velocity_i_m_s);
+            v.finite_all(
+                "simulate.initial_angular_velocity_i_rad_s",
                 &s.initial_angular_velocity_i_rad_s,
             );
         }
-        e
     }
 
     /// Builds the beam model (assumes the file passed validation; node placement is checked here).
-    pub fn to_model(&self) -> Result<BeamModel, FileError> {
-        let mut errors = Vec::new();
+    /// Errors name the key path; the file name in them is `"structure file"`.
+    pub fn to_model(&self) -> Result<BeamModel, FileErrors> {
+        let mut v = Validator::new();
+        let model = self.build_model(&mut v);
+        let errors: Vec<FieldError> = v.into_errors();
+        if errors.is_empty() {
+            Ok(model)
+        } else {
+            Err(FileErrors {
+                file: MODEL_SOURCE.to_string(),
+                errors,
+            })
+        }
+    }
+
+    /// Builds the model, recording lumped masses and point loads that are not at a node in `v`.
+    fn build_model(&self, v: &mut Validator) -> BeamModel {
         let mut segments = Vec::new();
         for s in &self.segments {
             let Some(sec) = self.sections.iter().find(|x| x.name == s.section) else {
@@ -704,10 +539,13 @@ impl StructureFile {
         for (i, m) in self.lumped_masses.iter().enumerate() {
             let (node, d) = model.nearest_node(m.s_m);
             if d > tol {
-                errors.push(format!(
-                    "lumped_masses[{i}].s_m: {} m is not at a node (nearest node at {} m)",
-                    m.s_m, model.node_s_m[node]
-                ));
+                v.error(
+                    format!("lumped_masses[{i}].s_m"),
+                    format!(
+                        "{} m is not at a node (nearest node at {} m)",
+                        m.s_m, model.node_s_m[node]
+                    ),
+                );
             }
             model.lumped_masses.push(LumpedMass {
                 node,
@@ -720,10 +558,13 @@ impl StructureFile {
         for (i, l) in self.point_loads.iter().enumerate() {
             let (node, d) = model.nearest_node(l.s_m);
             if d > tol {
-                errors.push(format!(
-                    "point_loads[{i}].s_m: {} m is not at a node (nearest node at {} m)",
-                    l.s_m, model.node_s_m[node]
-                ));
+                v.error(
+                    format!("point_loads[{i}].s_m"),
+                    format!(
+                        "{} m is not at a node (nearest node at {} m)",
+                        l.s_m, model.node_s_m[node]
+                    ),
+                );
             }
             model.point_loads.push(PointLoad {
                 node,
@@ -733,11 +574,7 @@ impl StructureFile {
                 moment_b_n_m: Vector3::from(l.moment_b_n_m),
             });
         }
-        if errors.is_empty() {
-            Ok(model)
-        } else {
-            Err(FileError { errors })
-        }
+        model
     }
 
     /// Static solver settings from `[static]`.

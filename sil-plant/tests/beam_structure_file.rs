@@ -29,7 +29,7 @@ mass_kg = 2.0
 
 #[test]
 fn good_file_builds_model_with_kink_and_mass() {
-    let f = StructureFile::parse_str(GOOD).unwrap();
+    let f = StructureFile::parse_str(GOOD, "good.toml").unwrap();
     let m = f.to_model().unwrap();
     assert_eq!(m.n_elements(), 8);
     assert_eq!(m.lumped_masses[0].node, 4);
@@ -52,7 +52,7 @@ fn all_errors_reported_with_key_paths() {
             "flat_bending_stiffness_n_m2 = -5.0",
         )
         .replace("[boundary]\n", "[boundary]\nfoo_m = 1\n");
-    let err = StructureFile::parse_str(&bad).unwrap_err();
+    let err = StructureFile::parse_str(&bad, "bad.toml").unwrap_err();
     let text = err.to_string();
     println!("{text}");
     assert!(text.contains("segments[1].colour: unknown key"), "{text}");
@@ -73,7 +73,7 @@ fn all_errors_reported_with_key_paths() {
             "flat_bending_stiffness_n_m2 = -5.0",
         )
         .replace("s_m = 1.0\nmass_kg = 2.0", "s_m = 0.3\nmass_kg = -2.0");
-    let err = StructureFile::parse_str(&bad2).unwrap_err();
+    let err = StructureFile::parse_str(&bad2, "bad2.toml").unwrap_err();
     let text = err.to_string();
     println!("{text}");
     assert!(text.contains("segments[1].length_m"), "{text}");
@@ -85,11 +85,38 @@ fn all_errors_reported_with_key_paths() {
     assert_eq!(err.errors.len(), 3, "{text}");
     // Mass not at a node is reported once the rest is valid.
     let bad3 = GOOD.replace("s_m = 1.0\nmass_kg", "s_m = 0.3\nmass_kg");
-    let text = StructureFile::parse_str(&bad3).unwrap_err().to_string();
+    let text = StructureFile::parse_str(&bad3, "bad3.toml")
+        .unwrap_err()
+        .to_string();
     assert!(
         text.contains("lumped_masses[0].s_m: 0.3 m is not at a node"),
         "{text}"
     );
+}
+
+#[test]
+fn unknown_keys_in_optional_and_renamed_tables_and_type_errors_have_paths() {
+    let bad = format!(
+        "{GOOD}[static]\nload_step = 3\n[simulate]\nduration_s = 1.0\ntime_step_s = inf\nrate = 2\n"
+    );
+    let err = StructureFile::parse_str(&bad, "bad.toml").unwrap_err();
+    let mut paths: Vec<&str> = err.errors.iter().map(|e| e.path.as_str()).collect();
+    paths.sort_unstable();
+    assert_eq!(
+        paths,
+        ["simulate.rate", "simulate.time_step_s", "static.load_step"],
+        "{err}"
+    );
+    assert!(err.to_string().starts_with("bad.toml: 3 errors"), "{err}");
+    // A type error stops serde; it is reported with its path and line.
+    let bad = GOOD.replace(
+        "elements = 4\nsection = \"s\"\ndihedral",
+        "elements = -4\nsection = \"s\"\ndihedral",
+    );
+    let err = StructureFile::parse_str(&bad, "bad.toml").unwrap_err();
+    assert_eq!(err.errors.len(), 1, "{err}");
+    assert_eq!(err.errors[0].path, "segments[1].elements", "{err}");
+    assert!(err.errors[0].message.contains("line 17"), "{err}");
 }
 
 #[test]
