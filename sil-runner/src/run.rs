@@ -305,10 +305,10 @@ fn run_generic<T: Real>(
     let altitude_cmd_m = z_cg0 + (scenario.mission.altitude_m - scenario.initial.position_i_m[2]);
     let mut mission = scenario.mission_upload(1);
     mission.altitude_cmd_m = altitude_cmd_m as f32;
-    let mut cfg = vehicle::seed_config::<T>(T::cast_f64(scenario.payload_kg))
+    // The GNSS origin stays at the inertial origin: the controller removes it from positions
+    // and altitudes but not from the mission path, so any other origin shifts the path.
+    let cfg = vehicle::seed_config::<T>(T::cast_f64(scenario.payload_kg))
         .map_err(|e| RunError::Setup(format!("seed config: {e:?}")))?;
-    // Keep f32 positions local to the start point.
-    cfg.gnss_origin_i_m = scenario.initial.position_i_m;
     let mut ctl = SeedController::<T>::init(cfg, &mission)
         .map_err(|e| RunError::Setup(format!("controller init: {e:?}")))?;
 

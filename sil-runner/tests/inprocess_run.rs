@@ -298,3 +298,25 @@ fn the_summary_has_every_documented_key() {
     assert_eq!(sum["outcome"], "completed");
     let _ = std::fs::remove_dir_all(&out);
 }
+
+#[test]
+fn a_circle_entered_from_off_the_path_is_captured_where_commanded() {
+    // Start at (0, −1219), 234.7 m outside the R = 3048 m circle centred at (3048, 0).
+    let mut s = Scenario::load(&repo().join("scenarios/circle-3048-early.toml")).unwrap();
+    s.end_time_s = 600.0;
+    let out = scratch("early");
+    let sum = run_scenario(&s, "circle-3048-early", &quiet(&out)).unwrap();
+    let (th, truth) = read_csv(&out.join("truth.csv"));
+    let idr = column(&th, "delta_r_m");
+    let dr0: f64 = truth[0][idr].parse().unwrap();
+    assert!(
+        (dr0 - (3048.0f64.hypot(1219.0) - 3048.0)).abs() < 0.1,
+        "{dr0}"
+    );
+    // Captured (L1 = 1219 m, ζ = 0.707): |ΔR| < 0.5 m after 600 s on the stand-in. The path
+    // is the commanded one in inertial coordinates (not shifted by the start point).
+    let dr = sum.final_delta_r_m.unwrap();
+    assert!(dr.abs() < 0.5, "{dr}");
+    assert!(sum.max_abs_altitude_error_m < 0.05, "{sum:?}");
+    let _ = std::fs::remove_dir_all(&out);
+}
