@@ -218,7 +218,14 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
         if !mission_is_valid(mission) {
             return Err(ConfigError::Mission);
         }
-        let path = Path::from_spec(&mission.path).map_err(ConfigError::Path)?;
+        // Guidance works in the estimator's local frame: remove the GNSS origin from the path.
+        let [ox, oy, _] = self.config.gnss_origin_i_m;
+        let mut local = mission.path;
+        for p in local.points_i_m.iter_mut() {
+            let [x, y] = *p;
+            *p = [x - ox, y - oy];
+        }
+        let path = Path::from_spec(&local).map_err(ConfigError::Path)?;
         let mut g = self.config.guidance;
         g.l1_m = T::cast_f32(mission.l1_m);
         g.lh_m = T::cast_f32(mission.lh_m);

@@ -240,3 +240,35 @@ fn a_6096_m_circle_is_captured() {
         last.1
     );
 }
+
+#[test]
+fn a_local_gnss_origin_changes_nothing_but_round_off() {
+    let mission = MissionUpload {
+        path: PathSpec::circle([6096.0, 0.0], 6096.0, TurnDirection::Clockwise),
+        ..MissionUpload::default()
+    };
+    let mut a = Loop::new(vehicle::PAYLOAD_LIGHT_KG, mission, 0.0);
+    let mut b = Loop::new(vehicle::PAYLOAD_LIGHT_KG, mission, 0.0);
+    let mut cfg = vehicle::seed_config::<f64>(vehicle::PAYLOAD_LIGHT_KG).unwrap();
+    cfg.gnss_origin_i_m = [3000.0, -2000.0, 50.0];
+    let m = *a.ctl.mission();
+    b.ctl = SeedController::<f64>::init(cfg, &m).unwrap();
+    let mut worst: f64 = 0.0;
+    for _ in 0..2000 {
+        let (ca, _) = a.step();
+        let (cb, _) = b.step();
+        for k in 0..5 {
+            worst = worst.max((ca.thrust_n[k] - cb.thrust_n[k]).abs().into());
+        }
+    }
+    let p = b.state.position_i_m;
+    let dr = ((p.x - 6096.0).powi(2) + p.y.powi(2)).sqrt() - 6096.0;
+    assert!(
+        worst < 0.05,
+        "thrust differs by {worst} N with a shifted origin"
+    );
+    assert!(
+        dr.abs() < 50.0,
+        "the shifted-origin controller flies the commanded circle: {dr}"
+    );
+}
