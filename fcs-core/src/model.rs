@@ -769,45 +769,22 @@ impl<T: Real, const NS: usize> RigidAircraft<T, NS> {
         for p in point_masses.iter() {
             inertia_r += point_inertia(p.mass_kg, &(p.position_r_m - cg_r));
         }
-        let inertia_ma = c_ma_r * inertia_r * c_ma_r.transpose();
-        // Relative conditioning check of the (symmetric positive) inertia.
-        let det = inertia_ma.determinant();
-        let scale = inertia_ma.norm();
-        let well_conditioned = det > T::cast_f64(1e-12) * scale * scale * scale;
-        if !well_conditioned {
-            return Err(ModelError::SingularInertia);
-        }
-        let c_r_ma = c_ma_r.transpose();
-        let mut out_strips = [Strip::default(); NS];
-        for (o, s) in out_strips.iter_mut().zip(strips.iter()) {
-            *o = Strip {
-                position_ma_m: c_ma_r * (s.position_r_m - cg_r),
-                c_b_ma: s.c_b_r * c_r_ma,
-                span_m: s.span_m,
-                chord_m: section.chord_m,
-                reference_axis_chord_fraction: section.reference_axis_chord_fraction,
-                aero: section.aero,
-                flap: FlapSection::from_arc_length(s.arc_length_m),
-            };
-        }
-        let mut out_engines = [Engine::default(); ENGINE_COUNT];
-        for (o, e) in out_engines.iter_mut().zip(engines.iter()) {
-            *o = Engine {
-                position_ma_m: c_ma_r * (e.position_r_m - cg_r),
-                thrust_axis_ma: c_ma_r * e.thrust_axis_r.normalize(),
-            };
-        }
-        Ok(Self {
-            strips: out_strips,
-            engines: out_engines,
+        // The rest (conditioning check, MA geometry) is shared with the external-mass builder.
+        let props = MassProperties {
             mass_kg: mass,
-            inertia_cg_ma_kg_m2: inertia_ma,
+            cg_r_m: cg_r,
+            inertia_cg_ma_kg_m2: c_ma_r * inertia_r * c_ma_r.transpose(),
             inertia_rate_ma_kg_m2_s: Matrix3::zeros(),
+        };
+        Self::from_root_frame_with_mass(
+            strips,
+            section,
+            engines,
+            &props,
+            c_ma_r,
             air_density_kg_m3,
             gravity_m_s2,
-            cg_r_m: cg_r,
-            c_ma_r: *c_ma_r,
-        })
+        )
     }
 
     /// Build from the deformed geometry and externally computed mass properties (e.g.
