@@ -556,24 +556,11 @@ pub fn best_fit_rotation<T: Real>(b: &Matrix3<T>) -> Option<Matrix3<T>> {
         .eigenvectors
         .fixed_view::<4, 1>(0, best.min(3))
         .into_owned();
-    let (w, x, y, z) = (q.x, q.y, q.z, q.w);
-    let nq = (w * w + x * x + y * y + z * z).sqrt();
-    if !nq.is_finite_real() || nq <= T::zero() {
-        return None;
+    // Horn's eigenvector is (w, x, y, z) in nalgebra's (x, y, z, w) slots.
+    match crate::kinematics::dcm_from_quaternion(&[q.x, q.y, q.z, q.w]) {
+        (c, crate::kinematics::QuaternionStatus::Ok) => Some(c),
+        (_, crate::kinematics::QuaternionStatus::Degenerate) => None,
     }
-    let (w, x, y, z) = (w / nq, x / nq, y / nq, z / nq);
-    let (one, two) = (T::one(), T::cast_f64(2.0));
-    Some(Matrix3::new(
-        one - two * (y * y + z * z),
-        two * (x * y - w * z),
-        two * (x * z + w * y),
-        two * (x * y + w * z),
-        one - two * (x * x + z * z),
-        two * (y * z - w * x),
-        two * (x * z - w * y),
-        two * (y * z + w * x),
-        one - two * (x * x + y * y),
-    ))
 }
 
 /// Second-moment tensor of a body's mass distribution from its inertia: S = ½ tr(𝓘) 𝕀 − 𝓘
