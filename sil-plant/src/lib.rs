@@ -10,3 +10,4 @@ pub mod beam;
 pub mod sensors;
 pub mod strict_toml;
 pub mod structure_file;
+pub mod vehicle_file;

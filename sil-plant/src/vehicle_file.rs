@@ -1,0 +1,431 @@
+//! Vehicle files (TOML): the aircraft as one strict file — structure, section aerodynamics,
+//! flaps, pods, engines, payload, air density and (optionally) sensors and actuators.
+//!
+//! Parsed by the shared strict parser [`crate::strict_toml`]: every unknown key and every
+//! non-physical value is reported at once with its key path (e.g.
+//! `structure.sections[0].torsional_stiffness_n_m2`). Schema: `docs/vehicle-files.md`.
+//!
+//! Arc length: positions on the vehicle (`s_m` of engines, pods, payload, flap ends) are signed
+//! arc lengths from the root (docs/NOTATION.md: s = 0 at the centre, right wing positive). The
+//! embedded structure's own arc length runs from node 0, the LEFT tip of the free-free beam, so
+//! `s_structure = s + L/2` with L the total beam length ([`VehicleFile::structure_s_m`]).
+
+use crate::actuators::ActuatorsConfig;
+use crate::aero::pod::{POD_DROP_M, POD_LENGTH_M};
+use crate::beam::model::{BeamModel, LumpedMass};
+use crate::sensors::config::SensorsConfig;
+use crate::strict_toml::{self, FieldError, FileErrors, Validate, Validator};
+use crate::structure_file::StructureFile;
+use nalgebra::Vector3;
+use serde::Deserialize;
+
+/// Default payload (kg): the light payload, 100 lb (reference §1.1).
+pub const DEFAULT_PAYLOAD_KG: f64 = 45.35;
+/// Default air density (kg/m³): sea level (reference §1.4).
+pub const DEFAULT_AIR_DENSITY_KG_M3: f64 = 1.225;
+/// Engines on the vehicle (the controller allocates thrust to five, paper Fig. 1).
+pub const ENGINE_COUNT: usize = 5;
+
+/// `[[airfoils]]` entry: strip-theory coefficients of one structural section (reference §1.3).
+/// Chord and reference axis come from the structure's segments.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+pub struct AirfoilFile {
+    /// Name of the structure section (`structure.sections[].name`) these coefficients belong to.
+    pub section: String,
+    /// Lift-curve slope CLα (1/rad).
+    pub cl_alpha_per_rad: f64,
+    /// Lift coefficient at zero angle of attack and zero flap.
+    #[serde(default)]
+    pub cl0: f64,
+    /// Profile drag coefficient.
+    pub cd0: f64,
+    /// Pitching-moment coefficient about the aerodynamic centre (nose up +).
+    #[serde(default)]
+    pub cm0: f64,
+    /// Flap lift effectiveness CLδ (1/rad), δ trailing edge down positive.
+    pub cl_delta_per_rad: f64,
+    /// Flap moment effectiveness Cmδ (1/rad).
+    pub cm_delta_per_rad: f64,
+    /// Flap hinge position, fraction of chord from the leading edge (reference: 0.75).
+    pub flap_hinge_chord_fraction: f64,
+}
+
+/// `[[flaps]]` entry: one trailing-edge flap section over a signed arc-length interval.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+pub struct FlapFile {
+    /// `"left"` (interval in s ≤ 0) or `"right"` (interval in s ≥ 0).
+    pub side: String,
+    /// Inboard/left end, signed arc length from the root (m).
+    pub s_start_m: f64,
+    /// Right end, signed arc length from the root (m); > `s_start_m`.
+    pub s_end_m: f64,
+}
+
+fn pod_cl_alpha() -> f64 {
+    5.0
+}
+fn pod_cd0() -> f64 {
+    0.02
+}
+fn pod_length() -> f64 {
+    POD_LENGTH_M
+}
+fn pod_drop() -> f64 {
+    POD_DROP_M
+}
+
+/// `[[pods]]` entry (P&H 2006 only): a hanging mass with its own strip aerodynamics.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+pub struct PodFile {
+    /// Attachment node, signed arc length from the root (m).
+    pub s_m: f64,
+    /// Mass (kg).
+    pub mass_kg: f64,
+    /// Distance the pod mass hangs below the reference line, along local −3 (m).
+    #[serde(default = "pod_drop")]
+    pub hang_m: f64,
+    /// Pod lift-curve slope (1/rad).
+    #[serde(default = "pod_cl_alpha")]
+    pub cl_alpha_per_rad: f64,
+    /// Pod profile drag coefficient.
+    #[serde(default = "pod_cd0")]
+    pub cd0: f64,
+    /// Pod length over which its strip acts (m).
+    #[serde(default = "pod_length")]
+    pub length_m: f64,
+}
+
+/// `[[engines]]` entry: follower thrust along local axis 2 at a node.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+pub struct EngineFile {
+    /// Node, signed arc length from the root (m).
+    pub s_m: f64,
+    /// Maximum thrust (N).
+    pub max_thrust_n: f64,
+}
+
+fn default_payload() -> f64 {
+    DEFAULT_PAYLOAD_KG
+}
+
+/// `[payload]` table: point mass at the centre node.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+pub struct PayloadFile {
+    /// Signed arc length (m); must be 0 (the centre).
+    #[serde(default)]
+    pub s_m: f64,
+    /// Mass (kg); callers may override it ([`VehicleFile::with_payload_kg`]).
+    #[serde(default = "default_payload")]
+    pub mass_kg: f64,
+}
+
+impl Default for PayloadFile {
+    fn default() -> Self {
+        Self {
+            s_m: 0.0,
+            mass_kg: DEFAULT_PAYLOAD_KG,
+        }
+    }
+}
+
+fn default_density() -> f64 {
+    DEFAULT_AIR_DENSITY_KG_M3
+}
+
+/// A whole vehicle file.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+pub struct VehicleFile {
+    /// Free-text title.
+    #[serde(default)]
+    pub title: String,
+    /// Air density (kg/m³).
+    #[serde(default = "default_density")]
+    pub air_density_kg_m3: f64,
+    /// The beam; its boundary must be `"free-free"`.
+    pub structure: StructureFile,
+    /// Section aerodynamics, one entry per structure section.
+    pub airfoils: Vec<AirfoilFile>,
+    /// Flap sections (a left and a right one).
+    pub flaps: Vec<FlapFile>,
+    /// Pods (optional).
+    #[serde(default)]
+    pub pods: Vec<PodFile>,
+    /// The five engines.
+    pub engines: Vec<EngineFile>,
+    /// Payload point mass.
+    #[serde(default)]
+    pub payload: PayloadFile,
+    /// Sensor models (optional; absent = not specified by the vehicle).
+    pub sensors: Option<SensorsConfig>,
+    /// Actuator models (optional).
+    pub actuators: Option<ActuatorsConfig>,
+}
+
+impl Validate for VehicleFile {
+    fn validate(&self, v: &mut Validator) {
+        let before = v.errors().len();
+        let mut sub = Validator::new();
+        self.structure.validate(&mut sub);
+        for e in sub.into_errors() {
+            let path = if e.path.is_empty() {
+                "structure".to_string()
+            } else {
+                format!("structure.{}", e.path)
+            };
+            v.error(path, e.message);
+        }
+        self.check_values(v);
+        // Node placement needs a valid discretised structure and finite positions.
+        if v.errors().len() == before
+            && let Ok(model) = self.structure.to_model()
+        {
+            self.check_nodes(&model, v);
+        }
+    }
+}
+
+impl VehicleFile {
+    /// Parses and validates TOML text; all problems are reported at once.
+    pub fn parse_str(text: &str, file: &str) -> Result<Self, FileErrors> {
+        strict_toml::parse_str(text, file)
+    }
+
+    /// Reads and validates a file.
+    pub fn load(path: &std::path::Path) -> Result<Self, FileErrors> {
+        strict_toml::parse_file(path)
+    }
+
+    /// The same vehicle with the payload mass replaced (e.g. a `--payload-kg` option); nothing
+    /// else changes. The caller must pass a finite mass ≥ 0.
+    pub fn with_payload_kg(mut self, mass_kg: f64) -> Self {
+        self.payload.mass_kg = mass_kg;
+        self
+    }
+
+    /// Total beam length along the reference line (m).
+    pub fn span_m(&self) -> f64 {
+        self.structure.segments.iter().map(|s| s.length_m).sum()
+    }
+
+    /// Structure arc length (from node 0, the left tip) of a signed arc length `s_m` from the
+    /// root: `s + L/2`.
+    pub fn structure_s_m(&self, s_m: f64) -> f64 {
+        s_m + 0.5 * self.span_m()
+    }
+
+    /// Signed arc length from the root of a structure arc length: `s_structure − L/2`.
+    pub fn signed_s_m(&self, structure_s_m: f64) -> f64 {
+        structure_s_m - 0.5 * self.span_m()
+    }
+
+    /// Kinks as (signed arc length from the root (m), dihedral (rad)) for every segment start
+    /// after the first that has a non-zero dihedral.
+    pub fn kinks(&self) -> Vec<(f64, f64)> {
+        let mut s = 0.0;
+        let mut out = Vec::new();
+        for (i, seg) in self.structure.segments.iter().enumerate() {
+            if i > 0 && seg.dihedral_rad != 0.0 {
+                out.push((self.signed_s_m(s), seg.dihedral_rad));
+            }
+            s += seg.length_m;
+        }
+        out
+    }
+
+    /// Total mass (kg): structure (its lumped masses at t = 0 included), pods and payload.
+    pub fn total_mass_kg(&self) -> Result<f64, FileErrors> {
+        Ok(self.to_model()?.total_mass_kg(0.0))
+    }
+
+    /// Structure node index of every engine, in file order.
+    pub fn engine_nodes(&self) -> Result<Vec<usize>, FileErrors> {
+        let model = self.structure.to_model()?;
+        Ok(self
+            .engines
+            .iter()
+            .map(|e| model.nearest_node(self.structure_s_m(e.s_m)).0)
+            .collect())
+    }
+
+    /// The structural model of the whole vehicle: the structure's beam plus the pods (masses
+    /// hanging `hang_m` below the node, along local −3) and the payload as lumped masses.
+    /// Engines are not loads here: their thrust is a control input.
+    pub fn to_model(&self) -> Result<BeamModel, FileErrors> {
+        let mut model = self.structure.to_model()?;
+        let mut v = Validator::new();
+        self.check_nodes(&model, &mut v);
+        let errors: Vec<FieldError> = v.into_errors();
+        if !errors.is_empty() {
+            return Err(FileErrors {
+                file: "vehicle file".to_string(),
+                errors,
+            });
+        }
+        let node_of = |s: f64| model.nearest_node(self.structure_s_m(s)).0;
+        let mut extra = Vec::new();
+        for p in &self.pods {
+            extra.push(LumpedMass {
+                node: node_of(p.s_m),
+                mass_kg: p.mass_kg,
+                offset_b_m: Vector3::new(0.0, 0.0, -p.hang_m),
+                inertia_b_kg_m2: Vector3::zeros(),
+                change: None,
+            });
+        }
+        extra.push(LumpedMass {
+            node: node_of(self.payload.s_m),
+            mass_kg: self.payload.mass_kg,
+            offset_b_m: Vector3::zeros(),
+            inertia_b_kg_m2: Vector3::zeros(),
+            change: None,
+        });
+        model.lumped_masses.extend(extra);
+        Ok(model)
+    }
+
+    /// Value checks that need no discretisation.
+    fn check_values(&self, v: &mut Validator) {
+        if self.structure.boundary.kind != "free-free" {
+            v.error(
+                "structure.boundary.type",
+                format!(
+                    "a vehicle must be \"free-free\", got \"{}\"",
+                    self.structure.boundary.kind
+                ),
+            );
+        }
+        v.positive("air_density_kg_m3", self.air_density_kg_m3);
+        let half = 0.5 * self.span_m();
+        let half_ok = half.is_finite() && half > 0.0;
+        let on_span = |v: &mut Validator, path: &str, s: f64| {
+            if v.finite(path, s) && half_ok && s.abs() > half * (1.0 + 1e-12) {
+                v.error(
+                    path,
+                    format!("{s} m is outside the span [-{half}, {half}] m"),
+                );
+            }
+        };
+        for (i, a) in self.airfoils.iter().enumerate() {
+            let p = |k: &str| format!("airfoils[{i}].{k}");
+            if !self.structure.sections.iter().any(|s| s.name == a.section) {
+                v.error(
+                    p("section"),
+                    format!("no structure section named \"{}\"", a.section),
+                );
+            }
+            if self.airfoils[..i].iter().any(|o| o.section == a.section) {
+                v.error(
+                    p("section"),
+                    format!("duplicate airfoil for section \"{}\"", a.section),
+                );
+            }
+            v.positive(&p("cl_alpha_per_rad"), a.cl_alpha_per_rad);
+            v.finite(&p("cl0"), a.cl0);
+            v.non_negative(&p("cd0"), a.cd0);
+            v.finite(&p("cm0"), a.cm0);
+            v.finite(&p("cl_delta_per_rad"), a.cl_delta_per_rad);
+            v.finite(&p("cm_delta_per_rad"), a.cm_delta_per_rad);
+            v.in_range(
+                &p("flap_hinge_chord_fraction"),
+                a.flap_hinge_chord_fraction,
+                0.0,
+                1.0,
+            );
+        }
+        for (i, s) in self.structure.sections.iter().enumerate() {
+            if !self.airfoils.iter().any(|a| a.section == s.name) {
+                v.error(
+                    "airfoils",
+                    format!(
+                        "no airfoil for structure section \"{}\" (structure.sections[{i}])",
+                        s.name
+                    ),
+                );
+            }
+        }
+        for side in ["left", "right"] {
+            if self.flaps.iter().filter(|f| f.side == side).count() != 1 {
+                v.error("flaps", format!("exactly one \"{side}\" flap is required"));
+            }
+        }
+        for (i, f) in self.flaps.iter().enumerate() {
+            let p = |k: &str| format!("flaps[{i}].{k}");
+            on_span(v, &p("s_start_m"), f.s_start_m);
+            on_span(v, &p("s_end_m"), f.s_end_m);
+            if f.s_end_m <= f.s_start_m {
+                v.error(p("s_end_m"), "must be greater than s_start_m");
+            }
+            match f.side.as_str() {
+                "left" if f.s_end_m > 0.0 => v.error(p("s_end_m"), "a left flap lies in s <= 0"),
+                "right" if f.s_start_m < 0.0 => {
+                    v.error(p("s_start_m"), "a right flap lies in s >= 0")
+                }
+                "left" | "right" => {}
+                other => v.error(
+                    p("side"),
+                    format!("expected \"left\" or \"right\", got \"{other}\""),
+                ),
+            }
+        }
+        for (i, pod) in self.pods.iter().enumerate() {
+            let p = |k: &str| format!("pods[{i}].{k}");
+            on_span(v, &p("s_m"), pod.s_m);
+            v.non_negative(&p("mass_kg"), pod.mass_kg);
+            v.non_negative(&p("hang_m"), pod.hang_m);
+            v.positive(&p("cl_alpha_per_rad"), pod.cl_alpha_per_rad);
+            v.non_negative(&p("cd0"), pod.cd0);
+            v.positive(&p("length_m"), pod.length_m);
+        }
+        if self.engines.len() != ENGINE_COUNT {
+            v.error(
+                "engines",
+                format!(
+                    "exactly {ENGINE_COUNT} engines are required, got {}",
+                    self.engines.len()
+                ),
+            );
+        }
+        for (i, e) in self.engines.iter().enumerate() {
+            let p = |k: &str| format!("engines[{i}].{k}");
+            on_span(v, &p("s_m"), e.s_m);
+            v.positive(&p("max_thrust_n"), e.max_thrust_n);
+            if i > 0 && e.s_m <= self.engines[i - 1].s_m {
+                v.error(p("s_m"), "engines must be listed left to right");
+            }
+        }
+        if v.finite("payload.s_m", self.payload.s_m) && self.payload.s_m != 0.0 {
+            v.error("payload.s_m", "the payload sits at the centre, s = 0");
+        }
+        v.non_negative("payload.mass_kg", self.payload.mass_kg);
+        if let Some(s) = &self.sensors {
+            s.validate_at("sensors", v);
+        }
+        if let Some(a) = &self.actuators {
+            a.validate_at("actuators", v);
+        }
+    }
+
+    /// Engines, pods and the payload must sit on structure nodes.
+    fn check_nodes(&self, model: &BeamModel, v: &mut Validator) {
+        let tol = 1e-6 * model.length_m();
+        let mut at_node = |path: String, s: f64| {
+            let (node, d) = model.nearest_node(self.structure_s_m(s));
+            if d > tol {
+                v.error(
+                    path,
+                    format!(
+                        "{s} m is not at a node (nearest node at {} m)",
+                        self.signed_s_m(model.node_s_m[node])
+                    ),
+                );
+            }
+        };
+        for (i, e) in self.engines.iter().enumerate() {
+            at_node(format!("engines[{i}].s_m"), e.s_m);
+        }
+        for (i, p) in self.pods.iter().enumerate() {
+            at_node(format!("pods[{i}].s_m"), p.s_m);
+        }
+        at_node("payload.s_m".to_string(), self.payload.s_m);
+    }
+}
