@@ -135,7 +135,8 @@ fn vehicle_rules_are_checked() {
         .replace("s_end_m = 0.0", "s_end_m = 3.048")
         .replace("[payload]\ns_m = 0.0", "[payload]\ns_m = 3.048")
         .replace("cd0 = 0.01", "cd0 = -0.01")
-        + "\n[actuators.flap]\nlimit_rad = -0.1\n";
+        + "\n[actuators.flap]\nlimit_rad = -0.1\n"
+        + "\n[sensors.strain]\ndropout_probability = 2.0\ncolour = 1\n";
     let err = VehicleFile::parse_str(&bad, "bad.toml").unwrap_err();
     let paths: Vec<&str> = err.errors.iter().map(|e| e.path.as_str()).collect();
     for p in [
@@ -144,6 +145,8 @@ fn vehicle_rules_are_checked() {
         "payload.s_m",
         "airfoils[0].cd0",
         "actuators.flap.limit_rad",
+        "sensors.strain.dropout_probability",
+        "sensors.strain.colour",
     ] {
         assert!(paths.contains(&p), "{p} missing: {err}");
     }
