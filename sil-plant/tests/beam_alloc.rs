@@ -1,31 +1,14 @@
 //! The time-step loop must not touch the heap (preallocated workspace, docs/theory/beam.md §9).
 
+mod support;
+
 use nalgebra::{Matrix3, Vector3};
 use sil_plant::beam::dynamics::{DynamicSettings, Integrator};
 use sil_plant::beam::model::{BeamModel, Boundary, LumpedMass, Section, Segment};
 use sil_plant::beam::physics::{BeamState, NoLoads};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
-struct Counting;
-
-thread_local! {
-    // Per-thread count: the test harness's own threads allocate concurrently.
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: support::Counting = support::Counting;
 
 #[test]
 fn time_steps_do_not_allocate() {
@@ -67,10 +50,10 @@ fn time_steps_do_not_allocate() {
     );
     let mut integ = Integrator::new(&m, DynamicSettings::default());
     integ.step(&m, &mut s, 0.01, &NoLoads).unwrap();
-    let before = ALLOCS.with(|c| c.get());
+    let before = support::allocations();
     for _ in 0..10 {
         integ.step(&m, &mut s, 0.01, &NoLoads).unwrap();
     }
-    let n = ALLOCS.with(|c| c.get()) - before;
+    let n = support::allocations() - before;
     assert_eq!(n, 0, "{n} heap allocations in 10 time steps");
 }

@@ -1,31 +1,14 @@
 //! The per-step sensor and actuator calls must not touch the heap (counting allocator).
 
+mod support;
+
 use hal::messages::ActuatorCommand;
 use nalgebra::Vector3;
 use sil_plant::actuators::{Actuators, ActuatorsConfig};
 use sil_plant::sensors::{PlantSnapshot, SensorSuite, SensorsConfig, TruthSample};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
-struct Counting;
-
-thread_local! {
-    // Per-thread count: the test harness's own threads allocate concurrently.
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: support::Counting = support::Counting;
 
 #[test]
 fn sampling_and_actuator_steps_do_not_allocate() {
@@ -60,7 +43,7 @@ fn sampling_and_actuator_steps_do_not_allocate() {
         ..ActuatorCommand::NEUTRAL
     };
     let mut checksum = 0.0;
-    let before = ALLOCS.with(Cell::get);
+    let before = support::allocations();
     let t0 = std::time::Instant::now();
     let steps = 2000;
     for i in 0..steps {
@@ -75,7 +58,7 @@ fn sampling_and_actuator_steps_do_not_allocate() {
             f64::from(f.strain.curvature_b_per_m[5][1]) + t.alpha_rad + act.state().thrust_n[2];
     }
     let elapsed = t0.elapsed();
-    let after = ALLOCS.with(Cell::get);
+    let after = support::allocations();
     assert_eq!(after - before, 0, "heap allocations in the step loop");
     assert!(checksum.is_finite());
     println!(
