@@ -7,8 +7,8 @@
 //! and bad values are all reported with their key paths, and every referenced scenario is loaded
 //! and validated (with its overrides applied) before anything runs. Schema: `docs/campaigns.md`.
 //!
-//! Overrides are a small typed set. `end_time_s`, `mode` and `precision` go to the child's
-//! command line; `payload_kg`, `structure`, `circle_radius_m` and `initial_position_i_m` change the
+//! Overrides are a small typed set. `end_time_s`, `mode`, `plant` and `precision` go to the
+//! child's command line (absent: the child flies the scenario's own `mode` and `plant`); `payload_kg`, `structure`, `circle_radius_m` and `initial_position_i_m` change the
 //! scenario itself, so the campaign writes the derived scenario into the run's directory
 //! (`DIR/NAME/NAME.toml`, re-validated) and flies that file: every run can be repeated by hand
 //! with the command printed in `DIR/NAME/command.txt`.
@@ -18,7 +18,8 @@
 //! 2 bad campaign file or output directory; 3 every run ended normally but at least one expected
 //! outcome did not match.
 
-use crate::scenario::{Scenario, Structure};
+use crate::run::plant_identity;
+use crate::scenario::{PlantKind, Scenario, Structure};
 use serde::Deserialize;
 use serde_json::Value;
 use sil_plant::strict_toml::{self, FieldError, FileErrors, Validate, Validator};
@@ -160,8 +161,10 @@ pub struct Expect {
 /// Settings that apply to every run unless the run sets them.
 #[derive(Clone, Debug, Deserialize, PartialEq, Default)]
 pub struct Defaults {
-    /// Pacing mode (default: the runner's own default).
+    /// Pacing mode (default: each scenario's `mode`).
     pub mode: Option<CampaignMode>,
+    /// Plant (`--plant`; default: each scenario's `plant`).
+    pub plant: Option<PlantKind>,
     /// Controller precision (default: the runner's, f32).
     pub precision: Option<CampaignPrecision>,
     /// Write the plots (default true).
@@ -194,6 +197,8 @@ pub struct RunEntry {
     pub initial_position_i_m: Option<[f64; 3]>,
     /// Pacing mode.
     pub mode: Option<CampaignMode>,
+    /// Plant (`--plant`).
+    pub plant: Option<PlantKind>,
     /// Controller precision.
     pub precision: Option<CampaignPrecision>,
     /// Write the plots.
@@ -221,6 +226,8 @@ pub struct MatrixEntry {
     pub circle_radius_m: Option<Vec<f64>>,
     /// Initial-position axis (m).
     pub initial_position_i_m: Option<Vec<[f64; 3]>>,
+    /// Plant axis (`--plant`; one value = every run of the matrix on that plant).
+    pub plant: Option<Vec<PlantKind>>,
     /// Pacing mode of every run of the matrix.
     pub mode: Option<CampaignMode>,
     /// Controller precision of every run of the matrix.
@@ -350,6 +357,7 @@ impl Validate for CampaignFile {
                     "initial_position_i_m",
                     m.initial_position_i_m.as_ref().map(Vec::len),
                 ),
+                ("plant", m.plant.as_ref().map(Vec::len)),
             ];
             for (key, n) in empty_axis {
                 if n == Some(0) {
@@ -425,6 +433,15 @@ pub struct Job {
     pub end_time_s: Option<f64>,
     /// `--mode`.
     pub mode: Option<CampaignMode>,
+    /// `--plant` (`None`: the scenario's own `plant`).
+    pub plant: Option<PlantKind>,
+    /// The plant this run is configured to fly, as `summary.json` names it (`plant` of
+    /// [`plant_identity`] for the effective plant and structure); the outcome table falls back
+    /// to it when the run wrote no summary. Empty when the scenario could not be loaded.
+    pub plant_configured: String,
+    /// The pacing mode this run is configured to fly (`mode`, else the scenario's), as
+    /// `summary.json` names it; the table's fallback like `plant_configured`.
+    pub mode_configured: String,
     /// `--precision`.
     pub precision: Option<CampaignPrecision>,
     /// Plots on.
@@ -496,6 +513,9 @@ pub fn parse_campaign(text: &str, path: &Path) -> Result<Campaign, FileErrors> {
             },
             end_time_s: r.end_time_s.or(f.defaults.end_time_s),
             mode: r.mode.or(f.defaults.mode),
+            plant: r.plant.or(f.defaults.plant),
+            plant_configured: String::new(),
+            mode_configured: String::new(),
             precision: r.precision.or(f.defaults.precision),
             plots: r.plots.unwrap_or(plots_default),
             timeout_s,
@@ -563,6 +583,17 @@ pub fn parse_campaign(text: &str, path: &Path) -> Result<Campaign, FileErrors> {
                     .collect(),
             ));
         }
+        if let Some(xs) = &m.plant {
+            axes.push((
+                "plant",
+                xs.iter()
+                    .map(|&x| {
+                        let s: Set = Box::new(move |j: &mut Job| j.plant = Some(x));
+                        (x.key().to_string(), s)
+                    })
+                    .collect(),
+            ));
+        }
         if let Some(t) = &m.name {
             let mut rest = t.as_str();
             while let Some(open) = rest.find('{') {
@@ -603,6 +634,9 @@ pub fn parse_campaign(text: &str, path: &Path) -> Result<Campaign, FileErrors> {
                 overrides: ScenarioOverrides::default(),
                 end_time_s: f.defaults.end_time_s,
                 mode: m.mode.or(f.defaults.mode),
+                plant: f.defaults.plant,
+                plant_configured: String::new(),
+                mode_configured: String::new(),
                 precision: m.precision.or(f.defaults.precision),
                 plots: m.plots.unwrap_or(plots_default),
                 timeout_s,
@@ -629,7 +663,8 @@ pub fn parse_campaign(text: &str, path: &Path) -> Result<Campaign, FileErrors> {
     }
 
     let mut seen = std::collections::HashSet::new();
-    for j in &jobs {
+    let names: Vec<String> = jobs.iter().map(|j| j.name.clone()).collect();
+    for j in &mut jobs {
         if !valid_name(&j.name) {
             err(
                 format!("{}.name", j.origin),
@@ -646,7 +681,7 @@ pub fn parse_campaign(text: &str, path: &Path) -> Result<Campaign, FileErrors> {
             );
         }
         if let Some(other) = &j.expect.transient_larger_than
-            && !jobs.iter().any(|o| &o.name == other)
+            && !names.contains(other)
         {
             err(
                 format!("{}.expect.transient_larger_than", j.origin),
@@ -658,9 +693,15 @@ pub fn parse_campaign(text: &str, path: &Path) -> Result<Campaign, FileErrors> {
                 format!("{}.scenario", j.origin),
                 format!("{} ({}): {}", j.scenario.display(), j.name, flat(&e)),
             ),
-            Ok(_) if j.overrides.is_empty() => {}
-            Ok(_) => {
-                if let Err(m) = derived_scenario_text(&j.scenario, &j.overrides) {
+            Ok(s) => {
+                let structure = j.overrides.structure.unwrap_or(s.structure);
+                j.plant_configured = plant_identity(j.plant.unwrap_or(s.plant), structure)
+                    .0
+                    .to_string();
+                j.mode_configured = j.mode.map_or(s.mode.key(), CampaignMode::arg).to_string();
+                if !j.overrides.is_empty()
+                    && let Err(m) = derived_scenario_text(&j.scenario, &j.overrides)
+                {
                     err(format!("{}.scenario", j.origin), format!("{}: {m}", j.name));
                 }
             }
@@ -922,6 +963,9 @@ fn run_one(exe: &Path, job: &Job, out: &Path) -> RunResult {
     if let Some(m) = job.mode {
         args.extend(["--mode".into(), m.arg().into()]);
     }
+    if let Some(p) = job.plant {
+        args.extend(["--plant".into(), p.key().into()]);
+    }
     if let Some(t) = job.end_time_s {
         args.extend(["--end-time-s".into(), format!("{t}")]);
     }
@@ -1089,8 +1133,11 @@ pub struct Row {
     pub failed: bool,
     /// How the process ended.
     pub exit: String,
-    /// Plant named in the summary.
+    /// Plant flown, as the run's summary names it; without a summary, the plant the run was
+    /// configured to fly ([`Job::plant_configured`]).
     pub plant: String,
+    /// Pacing mode flown, as the summary names it; without one, [`Job::mode_configured`].
+    pub mode: String,
     /// Simulated time (s).
     pub sim_time_s: Option<f64>,
     /// Wall time of the run's loop from the summary (s).
@@ -1242,7 +1289,14 @@ pub fn evaluate(results: &[RunResult]) -> Vec<Row> {
                 checks: Vec::new(),
                 failed: false,
                 exit: r.exit.clone(),
-                plant: text("plant"),
+                plant: match s.and_then(|s| s.get("plant")).and_then(Value::as_str) {
+                    Some(p) => p.to_string(),
+                    None => r.job.plant_configured.clone(),
+                },
+                mode: match s.and_then(|s| s.get("mode")).and_then(Value::as_str) {
+                    Some(m) => m.to_string(),
+                    None => r.job.mode_configured.clone(),
+                },
                 sim_time_s: get(&["sim_time_s"]),
                 wall_time_s: get(&["wall_time_s"]),
                 process_wall_s: r.process_wall_s,
@@ -1389,8 +1443,10 @@ pub fn evaluate(results: &[RunResult]) -> Vec<Row> {
 // Tables
 // ---------------------------------------------------------------------------------------------
 
-const COLUMNS: [&str; 18] = [
+const COLUMNS: [&str; 20] = [
     "name",
+    "plant",
+    "mode",
     "outcome",
     "expected",
     "matches",
@@ -1410,7 +1466,7 @@ const COLUMNS: [&str; 18] = [
     "dir",
 ];
 
-fn cells(r: &Row) -> [String; 18] {
+fn cells(r: &Row) -> [String; 20] {
     let expected = r
         .checks
         .iter()
@@ -1432,6 +1488,8 @@ fn cells(r: &Row) -> [String; 18] {
         .join("; ");
     [
         r.name.clone(),
+        r.plant.clone(),
+        r.mode.clone(),
         r.outcome.clone(),
         expected,
         r.matches().into(),
@@ -1493,7 +1551,7 @@ pub fn table_markdown(title: &str, rows: &[Row]) -> String {
         }
     );
     // The Markdown table keeps the short columns; `checks` (measured values) follows as a list.
-    let short = [0usize, 1, 3, 5, 6, 8, 9, 11, 12, 13, 14];
+    let short = [0usize, 1, 2, 3, 5, 7, 8, 10, 11, 13, 14, 15, 16];
     let head: Vec<&str> = short.iter().map(|&i| COLUMNS[i]).collect();
     let _ = writeln!(out, "| {} |", head.join(" | "));
     let _ = writeln!(out, "|{}", "---|".repeat(head.len()));

@@ -11,6 +11,7 @@
 //! | `delay=K:MS` | fcs | the answer to K is sent MS ms late (wall clock) |
 //! | `hang=K` | fcs | from K on nothing is answered; the process stays alive |
 //! | `kill=K` | fcs | the process sends itself SIGKILL on receiving K (a `kill -9` at a known frame) |
+//! | `kill-plant=K` | plant | the plant process sends itself SIGKILL before publishing frame K |
 
 use serde::{Deserialize, Serialize};
 
@@ -21,6 +22,9 @@ pub struct PlantFaults {
     pub drop_frame: Option<u32>,
     /// Send this frame twice.
     pub duplicate_frame: Option<u32>,
+    /// SIGKILL the plant process just before publishing this frame.
+    #[serde(default)]
+    pub kill: Option<u32>,
 }
 
 /// Faults injected by the flight-software process.
@@ -69,6 +73,7 @@ impl Faults {
             "drop-command" => self.fcs.drop_command = Some(seq(arg)?),
             "hang" => self.fcs.hang = Some(seq(arg)?),
             "kill" => self.fcs.kill = Some(seq(arg)?),
+            "kill-plant" => self.plant.kill = Some(seq(arg)?),
             "delay" => {
                 let (k, ms) = arg
                     .split_once(':')
@@ -81,7 +86,7 @@ impl Faults {
             _ => {
                 return Err(format!(
                     "fault \"{spec}\": unknown kind \"{kind}\" (drop-frame, duplicate-frame, \
-                     duplicate-command, drop-command, delay, hang, kill)"
+                     duplicate-command, drop-command, delay, hang, kill, kill-plant)"
                 ));
             }
         }
@@ -99,7 +104,9 @@ mod tests {
         f.add("drop-frame=7").unwrap();
         f.add("delay=12:2500").unwrap();
         f.add("kill=99").unwrap();
+        f.add("kill-plant=42").unwrap();
         assert_eq!(f.plant.drop_frame, Some(7));
+        assert_eq!(f.plant.kill, Some(42));
         assert_eq!(f.fcs.delay_ms, Some((12, 2500)));
         assert_eq!(f.fcs.kill, Some(99));
         assert!(f.add("delay=12").is_err());

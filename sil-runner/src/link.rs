@@ -226,13 +226,21 @@ fn lost_of(e: TransportError) -> Answer {
     }
 }
 
-/// Publish `frame` (twice, or not at all, as injected); `false` when it was not sent.
+/// Publish `frame` (twice, or not at all, as injected; the process SIGKILLs itself first for
+/// `kill-plant`); `false` when it was not sent.
 fn publish(
     ep: &mut PlantEndpoint,
     faults: &PlantFaults,
     report: &mut PlantLinkReport,
     frame: &SensorFrame,
 ) -> Result<bool, TransportError> {
+    if faults.kill == Some(frame.seq) {
+        eprintln!("plant: injected fault: SIGKILL before frame {}", frame.seq);
+        // SAFETY: plain syscall on our own pid (the `kill-plant=K` test fault).
+        unsafe {
+            libc::kill(libc::getpid(), libc::SIGKILL);
+        }
+    }
     if faults.drop_frame == Some(frame.seq) {
         report.injected_dropped_frames += 1;
         return Ok(false);

@@ -1,18 +1,19 @@
 //! `sil-runner`: software-in-the-loop orchestration of the flight-control stack.
 //!
 //! * `sil-runner check SCENARIO...` validates scenario files.
-//! * `sil-runner run SCENARIO [--out DIR] [--mode inprocess|lockstep|realtime]` flies one
-//!   scenario against the STAND-IN rigid plant (`sil_runner::standin`; not the aeroelastic
-//!   model) and writes CSVs, `summary.json` and SVG plots (docs/sil.md). Lockstep and realtime
-//!   re-execute this binary as `sil-runner plant` and `sil-runner fcs` (two processes over
-//!   iceoryx2). Exit code 0 for `completed` and `saturated`, 1 for `diverged`, 2 for bad input,
+//! * `sil-runner run SCENARIO [--out DIR] [--mode inprocess|lockstep|realtime]
+//!   [--plant standin|aeroelastic]` flies one scenario in the scenario's `mode` and against its
+//!   `plant` unless the options say otherwise (docs/scenarios.md; the default plant is
+//!   `sil_runner::scenario::DEFAULT_PLANT`), and writes CSVs, `summary.json` and SVG plots
+//!   (docs/sil.md). Lockstep and realtime re-execute this binary as `sil-runner plant` and
+//!   `sil-runner fcs` (two processes over iceoryx2). Exit code 0 for `completed` and `saturated`, 1 for `diverged`, 2 for bad input,
 //!   3 for `process_failed`, 130 for `interrupted`.
 //! * `sil-runner plant|fcs --run-id ID --config DIR/run.json`: the two child processes
 //!   (started by `run`; by hand as described in docs/sil.md).
 
 use clap::{Parser, Subcommand, ValueEnum};
 use sil_runner::run::{Outcome, Precision, RunError, RunOptions, run_scenario};
-use sil_runner::scenario::{Mode, Scenario};
+use sil_runner::scenario::{Mode, PlantKind, Scenario};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -42,7 +43,8 @@ enum CliMode {
 enum CliPlant {
     /// Stand-in quasi-steady rigid plant (the controller's own model).
     Standin,
-    /// sil-plant's aeroelastic flexible wing (structure = "flexible" only).
+    /// sil-plant's aeroelastic wing: flexible, or its frozen trimmed shape for
+    /// structure = "deformed".
     Aeroelastic,
 }
 
@@ -63,16 +65,16 @@ enum Command {
         #[arg(required = true)]
         scenarios: Vec<PathBuf>,
     },
-    /// Fly one scenario (against the stand-in rigid plant).
+    /// Fly one scenario (mode and plant: the options if given, else the scenario's keys).
     Run {
         /// Scenario file.
         scenario: PathBuf,
         /// Output directory (default `runs/<scenario name>`).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Pacing mode.
-        #[arg(long, value_enum, default_value_t = CliMode::Inprocess)]
-        mode: CliMode,
+        /// Pacing mode (default: the scenario's `mode`, itself lockstep by default).
+        #[arg(long, value_enum)]
+        mode: Option<CliMode>,
         /// Override the scenario's end time (s).
         #[arg(long)]
         end_time_s: Option<f64>,
@@ -85,11 +87,13 @@ enum Command {
         /// Do not write the SVG plots.
         #[arg(long)]
         no_plots: bool,
-        /// Plant: the stand-in rigid model (default) or the aeroelastic flexible wing.
-        #[arg(long, value_enum, default_value_t = CliPlant::Standin)]
-        plant: CliPlant,
+        /// Plant: the stand-in rigid model or the aeroelastic wing (default: the scenario's
+        /// `plant`, itself `standin` by default).
+        #[arg(long, value_enum)]
+        plant: Option<CliPlant>,
         /// TEST ONLY: inject a fault, KIND=SEQ[:MS] (repeatable): drop-frame, duplicate-frame,
-        /// duplicate-command, drop-command, delay=SEQ:MS, hang, kill (docs/sil.md "Faults").
+        /// duplicate-command, drop-command, delay=SEQ:MS, hang, kill, kill-plant (docs/sil.md
+        /// "Faults").
         #[arg(long, value_name = "KIND=SEQ")]
         inject: Vec<String>,
         /// Lockstep wall-clock deadlock guard per answer (s); only breaks deadlocks.
@@ -200,12 +204,14 @@ fn main() -> ExitCode {
                 .file_stem()
                 .map_or_else(|| "run".to_string(), |n| n.to_string_lossy().into_owned());
             let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&name));
-            let mut options = RunOptions::new(&out);
-            options.mode = match mode {
-                CliMode::Inprocess => Mode::Inprocess,
-                CliMode::Lockstep => Mode::Lockstep,
-                CliMode::Realtime => Mode::Realtime,
-            };
+            let mut options = RunOptions::for_scenario(&out, &s);
+            if let Some(m) = mode {
+                options.mode = match m {
+                    CliMode::Inprocess => Mode::Inprocess,
+                    CliMode::Lockstep => Mode::Lockstep,
+                    CliMode::Realtime => Mode::Realtime,
+                };
+            }
             options.end_time_s = end_time_s;
             options.substeps = substeps.max(1);
             options.precision = match precision {
@@ -213,10 +219,12 @@ fn main() -> ExitCode {
                 CliPrecision::F64 => Precision::F64,
             };
             options.plots = !no_plots;
-            options.plant = match plant {
-                CliPlant::Standin => sil_runner::run::PlantKind::Standin,
-                CliPlant::Aeroelastic => sil_runner::run::PlantKind::Aeroelastic,
-            };
+            if let Some(p) = plant {
+                options.plant = match p {
+                    CliPlant::Standin => PlantKind::Standin,
+                    CliPlant::Aeroelastic => PlantKind::Aeroelastic,
+                };
+            }
             for spec in &inject {
                 if let Err(e) = options.faults.add(spec) {
                     eprintln!("--inject: {e}");
@@ -236,7 +244,7 @@ fn main() -> ExitCode {
                         summary.wall_time_s,
                         summary.real_time_factor
                     );
-                    println!("  plant: {}", summary.plant);
+                    println!("  plant: {}; mode: {}", summary.plant, summary.mode);
                     println!(
                         "  altitude error: final {:.4} m, max |.| {:.4} m{}",
                         summary.final_altitude_error_m,

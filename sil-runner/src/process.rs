@@ -22,7 +22,8 @@ use crate::link::{
 };
 use crate::run::{
     FcsReport, Outcome, Percentiles, Precision, ProcessExit, ProcessesReport, RunError, RunOptions,
-    Summary, fly, init_controller, precision_name, prepare, progress_bar, write_summary,
+    Summary, fly, init_controller, plant_identity, precision_name, prepare, progress_bar,
+    write_summary,
 };
 use crate::scenario::{Mode, Scenario};
 use fcs_core::Real;
@@ -245,8 +246,10 @@ const RUNNER_POLL: Duration = Duration::from_millis(2);
 /// How long the runner waits for the flight software to exit after the plant finished.
 const FCS_EXIT_GRACE: Duration = Duration::from_secs(3);
 
-/// A summary for a run whose plant did not write one.
-fn failed_summary(
+/// A summary for a run whose plant process did not write one (it died or failed to start):
+/// `plant` and `plant_note` name the plant that was configured (`options.plant` for the
+/// scenario's structure, [`plant_identity`]), not a default.
+pub fn failed_summary(
     scenario: &Scenario,
     name: &str,
     options: &RunOptions,
@@ -257,18 +260,14 @@ fn failed_summary(
         p99: 0.0,
         max: 0.0,
     };
+    let (plant, plant_note) = plant_identity(options.plant, scenario.structure);
     Summary {
         scenario: name.into(),
         title: scenario.title.clone(),
-        plant: crate::standin::PLANT_NAME.into(),
-        plant_note: crate::plant::STANDIN_NOTE.into(),
+        plant: plant.into(),
+        plant_note: plant_note.into(),
         structure_requested: format!("{:?}", scenario.structure).to_lowercase(),
-        mode: match options.mode {
-            Mode::Realtime => "realtime",
-            Mode::Lockstep => "lockstep",
-            Mode::Inprocess => "inprocess",
-        }
-        .into(),
+        mode: options.mode.key().into(),
         controller_precision: precision_name(options.precision).into(),
         outcome: Outcome::ProcessFailed,
         reason,
@@ -292,6 +291,14 @@ fn failed_summary(
         control_rate_hz: scenario.control_rate_hz,
         substeps: options.substeps,
     }
+}
+
+/// (data rows, time of the last row in s) of `DIR/truth.csv`, if it has a row.
+fn truth_rows(dir: &Path) -> Option<(u64, f64)> {
+    let text = std::fs::read_to_string(dir.join("truth.csv")).ok()?;
+    let rows: Vec<&str> = text.lines().skip(1).filter(|l| !l.is_empty()).collect();
+    let t_last_s = rows.last()?.split(',').next()?.parse().ok()?;
+    Some((rows.len() as u64, t_last_s))
 }
 
 /// Run `scenario` as two processes (lockstep or realtime; module docs). Always reaps both
@@ -481,12 +488,18 @@ pub fn run_processes(
         None => {
             let tail = std::fs::read_to_string(out.join(&plant.log)).unwrap_or_default();
             let last = tail.lines().last().unwrap_or("").to_string();
-            failed_summary(
+            let mut s = failed_summary(
                 scenario,
                 name,
                 options,
                 format!("plant process {}: {last}", plant_exit.status),
-            )
+            );
+            // The rows the plant wrote before it died are kept (flushed row by row).
+            if let Some((rows, t_last_s)) = truth_rows(&out) {
+                s.steps = rows;
+                s.sim_time_s = t_last_s;
+            }
+            s
         }
     };
     if interrupted {

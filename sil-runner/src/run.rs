@@ -42,16 +42,24 @@ pub enum Precision {
     F64,
 }
 
-/// Which plant flies the scenario.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum PlantKind {
-    /// The stand-in rigid quasi-steady plant ([`crate::standin`]); the default.
-    #[default]
-    Standin,
-    /// The aeroelastic plant: [`crate::aeroelastic::FlexiblePlant`] for `structure =
-    /// "flexible"`, [`crate::aeroelastic::DeformedPlant`] (frozen trimmed shape) for "deformed".
-    Aeroelastic,
+pub use crate::scenario::PlantKind;
+
+/// `summary.json` `plant` and `plant_note` of the plant `kind` builds for `structure`: the names
+/// the plants report themselves ([`Plant::name`], [`Plant::note`]), known before any plant is
+/// built, so a summary written for a run whose plant never reported (its process died) still
+/// names the plant that was configured.
+pub fn plant_identity(kind: PlantKind, structure: Structure) -> (&'static str, &'static str) {
+    match (kind, structure) {
+        (PlantKind::Standin, _) => (crate::standin::PLANT_NAME, crate::plant::STANDIN_NOTE),
+        (PlantKind::Aeroelastic, Structure::Flexible) => (
+            crate::aeroelastic::FLEXIBLE_NAME,
+            crate::aeroelastic::FLEXIBLE_NOTE,
+        ),
+        (PlantKind::Aeroelastic, Structure::Deformed) => (
+            crate::aeroelastic::DEFORMED_NAME,
+            crate::aeroelastic::DEFORMED_NOTE,
+        ),
+    }
 }
 
 /// How to run a scenario (also handed to the child processes in `run.json`).
@@ -90,8 +98,10 @@ pub struct RunOptions {
 }
 
 impl RunOptions {
-    /// Defaults: in-process, 4 sub-steps, f32 controller, progress bar and plots on, no faults,
-    /// 30-s deadlock guard, failsafe after 10 periods, 5 s flown after a lost controller.
+    /// Library defaults: in-process, the default plant ([`crate::scenario::DEFAULT_PLANT`]),
+    /// 4 sub-steps, f32 controller, progress bar and plots on, no faults, 30-s deadlock guard,
+    /// failsafe after 10 periods, 5 s flown after a lost controller. The command line starts
+    /// from [`RunOptions::for_scenario`] instead.
     pub fn new(out_dir: impl Into<PathBuf>) -> Self {
         Self {
             out_dir: out_dir.into(),
@@ -101,13 +111,22 @@ impl RunOptions {
             precision: Precision::F32,
             progress: true,
             plots: true,
-            plant: PlantKind::Standin,
+            plant: crate::scenario::DEFAULT_PLANT,
             faults: Faults::default(),
             deadlock_guard_s: 30.0,
             failsafe_after_periods: 10,
             post_failure_s: 5.0,
             exe: None,
         }
+    }
+
+    /// [`RunOptions::new`] with the scenario's own `mode` and `plant` (what `sil-runner run`
+    /// flies when `--mode` / `--plant` are not given).
+    pub fn for_scenario(out_dir: impl Into<PathBuf>, scenario: &Scenario) -> Self {
+        let mut o = Self::new(out_dir);
+        o.mode = scenario.mode;
+        o.plant = scenario.plant;
+        o
     }
 }
 

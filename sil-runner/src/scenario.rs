@@ -32,6 +32,51 @@ pub enum Mode {
     Inprocess,
 }
 
+/// Which plant flies a scenario (scenario key `plant`, `sil-runner run --plant`, campaign
+/// `plant`).
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum PlantKind {
+    /// The stand-in rigid quasi-steady plant (`crate::standin`: the controller's own onboard
+    /// model of the undeformed wing).
+    Standin,
+    /// The aeroelastic plant: `crate::aeroelastic::FlexiblePlant` for `structure =
+    /// "flexible"`, `crate::aeroelastic::DeformedPlant` (frozen trimmed shape) for "deformed".
+    Aeroelastic,
+}
+
+/// The plant flown when neither the scenario (`plant`) nor the command line (`--plant`) nor a
+/// campaign names one. The one place the default lives (docs/scenarios.md).
+pub const DEFAULT_PLANT: PlantKind = PlantKind::Standin;
+
+impl Default for PlantKind {
+    fn default() -> Self {
+        DEFAULT_PLANT
+    }
+}
+
+impl PlantKind {
+    /// The value as written in files and on the command line (`standin`, `aeroelastic`).
+    pub fn key(self) -> &'static str {
+        match self {
+            Self::Standin => "standin",
+            Self::Aeroelastic => "aeroelastic",
+        }
+    }
+}
+
+impl Mode {
+    /// The value as written in files and on the command line (`lockstep`, `realtime`,
+    /// `inprocess`; also `summary.json` `mode`).
+    pub fn key(self) -> &'static str {
+        match self {
+            Self::Lockstep => "lockstep",
+            Self::Realtime => "realtime",
+            Self::Inprocess => "inprocess",
+        }
+    }
+}
+
 /// Kind of ground path.
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
@@ -213,9 +258,14 @@ pub struct Scenario {
     pub payload_kg: f64,
     /// Structural model.
     pub structure: Structure,
-    /// Default pacing mode (the command line may override it).
+    /// Pacing mode (default lockstep); `sil-runner run --mode` and a campaign's `mode` override
+    /// it.
     #[serde(default)]
     pub mode: Mode,
+    /// Plant (default [`DEFAULT_PLANT`]); `sil-runner run --plant` and a campaign's `plant`
+    /// override it.
+    #[serde(default)]
+    pub plant: PlantKind,
     /// Control (and sensor) rate (Hz).
     pub control_rate_hz: f64,
     /// End of the run (s of simulated time).
@@ -571,6 +621,45 @@ type = "payload-step"
             assert!(paths.contains(&expected), "missing {expected} in {paths:?}");
         }
         assert_eq!(paths.len(), 8, "{err}");
+    }
+
+    const MINIMAL: &str = "title = \"t\"\nvehicle = \"v\"\npayload_kg = 1.0\n\
+                           structure = \"flexible\"\ncontrol_rate_hz = 20.0\nend_time_s = 1.0\n";
+    const MISSION: &str = "[mission]\naltitude_m = 0.0\n[mission.path]\ntype = \"line\"\n\
+                           from_i_m = [0.0, 0.0]\nto_i_m = [0.0, 1.0]\n";
+
+    #[test]
+    fn mode_and_plant_keys_default_and_parse() {
+        let s = Scenario::parse(&format!("{MINIMAL}{MISSION}"), "t.toml").unwrap();
+        assert_eq!((s.mode, s.plant), (Mode::Lockstep, DEFAULT_PLANT));
+        assert_eq!(DEFAULT_PLANT, PlantKind::Standin);
+        let text = format!("{MINIMAL}mode = \"inprocess\"\nplant = \"aeroelastic\"\n{MISSION}");
+        let s = Scenario::parse(&text, "t.toml").unwrap();
+        assert_eq!((s.mode, s.plant), (Mode::Inprocess, PlantKind::Aeroelastic));
+        assert_eq!((s.mode.key(), s.plant.key()), ("inprocess", "aeroelastic"));
+        // The written keys are exactly the accepted values.
+        for p in [PlantKind::Standin, PlantKind::Aeroelastic] {
+            let t = format!("{MINIMAL}plant = \"{}\"\n{MISSION}", p.key());
+            assert_eq!(Scenario::parse(&t, "t.toml").unwrap().plant, p);
+        }
+        for m in [Mode::Lockstep, Mode::Realtime, Mode::Inprocess] {
+            let t = format!("{MINIMAL}mode = \"{}\"\n{MISSION}", m.key());
+            assert_eq!(Scenario::parse(&t, "t.toml").unwrap().mode, m);
+        }
+    }
+
+    #[test]
+    fn bad_mode_or_plant_names_its_key() {
+        for (line, key) in [
+            ("plant = \"rigid\"", "plant"),
+            ("plant = 3", "plant"),
+            ("mode = \"fast\"", "mode"),
+        ] {
+            let text = format!("{MINIMAL}{line}\n{MISSION}");
+            let err = Scenario::parse(&text, "t.toml").unwrap_err();
+            assert_eq!(err.errors.len(), 1, "{err}");
+            assert_eq!(err.errors[0].path, key, "{err}");
+        }
     }
 
     #[test]

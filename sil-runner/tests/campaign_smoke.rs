@@ -91,6 +91,8 @@ fn smoke_campaign_runs_every_scenario_and_tabulates_the_outcomes() {
     let (h, rows) = read_csv(&out.join("outcomes.csv"));
     for c in [
         "name",
+        "plant",
+        "mode",
         "outcome",
         "expected",
         "matches",
@@ -115,11 +117,13 @@ fn smoke_campaign_runs_every_scenario_and_tabulates_the_outcomes() {
     }
     names.push("climb-light-plots".into());
     assert_eq!(rows.len(), names.len(), "{rows:?}");
-    let (cn, co, cm, ct) = (
+    let (cn, co, cm, ct, cp, cmode) = (
         col(&h, "name"),
         col(&h, "outcome"),
         col(&h, "matches"),
         col(&h, "sim_time_s"),
+        col(&h, "plant"),
+        col(&h, "mode"),
     );
     for n in &names {
         let row = rows
@@ -130,11 +134,22 @@ fn smoke_campaign_runs_every_scenario_and_tabulates_the_outcomes() {
         assert_eq!(row[co], "completed", "{n}: {row:?}");
         assert_eq!(row[cm], "yes", "{n}: {row:?}");
         assert_eq!(row[ct], "5.00", "{n}");
+        // The plant and mode columns are what the run's summary says it flew: no campaign
+        // override, so the scenario's own (default) mode and plant.
+        let dir = out.join(n);
+        let sum: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(row[cp], sum["plant"].as_str().unwrap(), "{n}");
+        assert_eq!(row[cmode], "lockstep", "{n}: the scenario's default mode");
+        assert_eq!(sum["mode"], "lockstep", "{n}");
         assert!(
-            md.contains(&format!("| {n} | completed | yes |")),
+            md.contains(&format!(
+                "| {n} | {} | lockstep | completed | yes |",
+                row[cp]
+            )),
             "{n}\n{md}"
         );
-        let dir = out.join(n);
         for f in ["summary.json", "truth.csv", "commands.csv", "command.txt"] {
             assert!(dir.join(f).is_file(), "{n}: no {f}");
         }
@@ -264,6 +279,7 @@ expect = { transient_larger_than = "nobody", altitude_time_constant_s = [120.0, 
 name = "m-{radius}"
 scenarios = ["SCEN/circle-4572.toml"]
 circle_radius_m = []
+plant = []
 "#
         .replace("SCEN", &repo().join("scenarios").display().to_string()),
     )
@@ -277,6 +293,7 @@ circle_radius_m = []
         "run[2].payload_kg[0]: must be in [0, 10000]",
         "run[2].expect.altitude_time_constant_s: needs lo < hi",
         "matrix[0].circle_radius_m: an axis needs at least one value",
+        "matrix[0].plant: an axis needs at least one value",
     ] {
         assert!(err.contains(key), "missing `{key}` in\n{err}");
     }
@@ -287,7 +304,8 @@ circle_radius_m = []
         .replace("end_time_s = -1.0", "end_time_s = 1.0")
         .replace("payload_kg = -3.0", "payload_kg = 3.0")
         .replace("[120.0, 80.0]", "[80.0, 120.0]")
-        .replace("circle_radius_m = []", "circle_radius_m = [10.0]");
+        .replace("circle_radius_m = []", "circle_radius_m = [10.0]")
+        .replace("plant = []", "plant = [\"standin\"]");
     std::fs::write(&bad, text).unwrap();
     let o = campaign(&bad, &dir.join("out"));
     assert_eq!(o.status.code(), Some(2), "{o:?}");
@@ -303,6 +321,67 @@ circle_radius_m = []
         assert!(err.contains(key), "missing `{key}` in\n{err}");
     }
     assert!(!dir.join("out").join("outcomes.csv").exists());
+
+    // A bad plant value is a type error named with its key path, wherever it is written.
+    let scen = repo().join("scenarios/climb-light.toml");
+    let run0 = format!("[[run]]\nscenario = \"{}\"\n", scen.display());
+    let head = format!("title = \"t\"\n{run0}");
+    for (text, key) in [
+        (
+            format!("title = \"t\"\n[defaults]\nplant = \"rigid\"\n{run0}"),
+            "defaults.plant",
+        ),
+        (
+            format!(
+                "{head}[[run]]\nname = \"b\"\nscenario = \"{0}\"\n[[run]]\nname = \"c\"\n\
+                     scenario = \"{0}\"\nplant = \"rigid\"\n",
+                scen.display()
+            ),
+            "run[2].plant",
+        ),
+        (
+            format!(
+                "{head}[[matrix]]\nscenarios = [\"{}\"]\nplant = \"aeroelastic\"\n",
+                scen.display()
+            ),
+            "matrix[0].plant",
+        ),
+    ] {
+        std::fs::write(&bad, &text).unwrap();
+        let o = campaign(&bad, &dir.join("out"));
+        assert_eq!(o.status.code(), Some(2), "{o:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains(&format!("{key}: ")),
+            "missing `{key}` in\n{err}\n{text}"
+        );
+    }
+    // A scenario with a bad `plant` is refused by the campaign before anything runs, naming the
+    // entry and the scenario's key.
+    let bad_scen = dir.join("bad-plant.toml");
+    std::fs::write(
+        &bad_scen,
+        std::fs::read_to_string(&scen).unwrap().replace(
+            "end_time_s = 600.0",
+            "end_time_s = 600.0\nplant = \"rigid\"",
+        ),
+    )
+    .unwrap();
+    std::fs::write(
+        &bad,
+        format!(
+            "title = \"t\"\n[[run]]\nscenario = \"{}\"\n",
+            bad_scen.display()
+        ),
+    )
+    .unwrap();
+    let o = campaign(&bad, &dir.join("out"));
+    assert_eq!(o.status.code(), Some(2), "{o:?}");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("run[0].scenario: ") && err.contains("plant: "),
+        "{err}"
+    );
 }
 
 #[test]
@@ -342,4 +421,117 @@ fn paper_campaign_expects_the_paper_outcomes_for_the_twelve_scenarios() {
         drop50.expect.transient_larger_than.as_deref(),
         Some("payload-drop-25")
     );
+}
+
+#[test]
+fn plant_and_mode_reach_each_run_and_the_table_names_what_was_flown() {
+    let dir = scratch("plant-mode");
+    let scen = repo().join("scenarios");
+    // climb-light-deformed with the scenario key mode = "inprocess".
+    let inproc = dir.join("inproc.toml");
+    std::fs::write(
+        &inproc,
+        std::fs::read_to_string(scen.join("climb-light-deformed.toml"))
+            .unwrap()
+            .replace(
+                "end_time_s = 600.0",
+                "end_time_s = 600.0\nmode = \"inprocess\"",
+            ),
+    )
+    .unwrap();
+    let file = dir.join("c.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "title = \"plant and mode\"\n[defaults]\nend_time_s = 1.0\nplots = false\n\
+             [[run]]\nname = \"file-mode\"\nscenario = \"{0}\"\n\
+             [[run]]\nname = \"run-mode\"\nscenario = \"{0}\"\nmode = \"lockstep\"\n\
+             [[matrix]]\nname = \"p-{{plant}}\"\nscenarios = [\"{1}\"]\n\
+             plant = [\"standin\", \"aeroelastic\"]\nmode = \"inprocess\"\n\
+             expect = {{ outcome = \"completed\" }}\n",
+            inproc.display(),
+            scen.join("climb-light-deformed.toml").display()
+        ),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = campaign(&file, &out);
+    assert_eq!(o.status.code(), Some(0), "{o:?}");
+    let (h, rows) = read_csv(&out.join("outcomes.csv"));
+    let get = |n: &str, c: &str| {
+        let r = rows.iter().find(|r| r[col(&h, "name")] == n).unwrap();
+        r[col(&h, c)].clone()
+    };
+    let standin = "standin-rigid-quasi-steady";
+    for (n, plant, mode) in [
+        ("file-mode", standin, "inprocess"),
+        ("run-mode", standin, "lockstep"),
+        ("p-standin", standin, "inprocess"),
+        ("p-aeroelastic", "aeroelastic-deformed", "inprocess"),
+    ] {
+        assert_eq!(
+            (get(n, "plant").as_str(), get(n, "mode").as_str()),
+            (plant, mode),
+            "{n}"
+        );
+        assert_eq!(get(n, "outcome"), "completed", "{n}");
+        let cmd = std::fs::read_to_string(out.join(n).join("command.txt")).unwrap();
+        // Only campaign overrides go on the command line; the rest is the scenario's.
+        assert_eq!(cmd.contains("--mode"), n != "file-mode", "{cmd}");
+        assert_eq!(cmd.contains("--plant"), n.starts_with("p-"), "{cmd}");
+    }
+    let md = std::fs::read_to_string(out.join("outcomes.md")).unwrap();
+    assert!(
+        md.contains(&format!("Plant(s): aeroelastic-deformed, {standin}.")),
+        "{md}"
+    );
+
+    // A run with no summary (killed by the wall-clock guard while the in-process aeroelastic
+    // plant trims or flies) is tabulated with the plant and mode it was configured to fly.
+    let killed = dir.join("killed.toml");
+    std::fs::write(
+        &killed,
+        format!(
+            "title = \"guard\"\n[defaults]\nplant = \"aeroelastic\"\nmode = \"inprocess\"\n\
+             timeout_s = 0.3\nplots = false\n[[run]]\nscenario = \"{}\"\n",
+            scen.join("circle-6096-light.toml").display()
+        ),
+    )
+    .unwrap();
+    let out = dir.join("out-killed");
+    let o = campaign(&killed, &out);
+    assert_eq!(o.status.code(), Some(1), "{o:?}");
+    let (h, rows) = read_csv(&out.join("outcomes.csv"));
+    assert!(!out.join("circle-6096-light/summary.json").exists());
+    assert_eq!(rows[0][col(&h, "outcome")], "process_failed");
+    assert_eq!(rows[0][col(&h, "plant")], "aeroelastic-flexible");
+    assert_eq!(rows[0][col(&h, "mode")], "inprocess");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn paper_aeroelastic_campaign_is_the_paper_campaign_on_the_aeroelastic_plant() {
+    use sil_runner::campaign::load_campaign;
+    use sil_runner::scenario::PlantKind;
+    let dir = repo().join("scenarios/campaigns");
+    let paper = load_campaign(&dir.join("paper.toml")).unwrap();
+    let aero = load_campaign(&dir.join("paper-aeroelastic.toml")).unwrap();
+    assert_eq!(paper.jobs.len(), 12);
+    assert_eq!(aero.jobs.len(), paper.jobs.len());
+    for (a, p) in aero.jobs.iter().zip(&paper.jobs) {
+        let n = a.name.as_str();
+        assert_eq!(a.plant, Some(PlantKind::Aeroelastic), "{n}");
+        let want = if n.ends_with("deformed") {
+            "aeroelastic-deformed"
+        } else {
+            "aeroelastic-flexible"
+        };
+        assert_eq!(a.plant_configured, want, "{n}");
+        // Everything but the plant is the paper campaign's: the same runs, the same
+        // expectations (the paper's outcomes), full length.
+        let mut same = a.clone();
+        same.plant = p.plant;
+        same.plant_configured = p.plant_configured.clone();
+        assert_eq!(&same, p, "{n}");
+    }
 }

@@ -1,7 +1,8 @@
 //! `sil-runner run --mode inprocess` against the stand-in rigid plant: the climb follows the
 //! first-order altitude law, runs are byte-for-byte deterministic, bad input exits with code 2
 //! naming the key path, a diverging plant stops with outcome `diverged` keeping its rows, and the
-//! summary carries every documented key.
+//! summary carries every documented key; the scenario's `mode` and `plant` keys decide unless
+//! `--mode` / `--plant` are given.
 
 use sil_runner::run::{Outcome, RunOptions, run_scenario};
 use sil_runner::scenario::Scenario;
@@ -204,7 +205,14 @@ fn a_diverging_plant_stops_with_its_time_and_cause_and_keeps_its_rows() {
     std::fs::write(&file, text).unwrap();
     let out = dir.join("out");
     let o = Command::new(env!("CARGO_BIN_EXE_sil-runner"))
-        .args(["run", file.to_str().unwrap(), "--no-plots", "--out"])
+        .args([
+            "run",
+            file.to_str().unwrap(),
+            "--mode",
+            "inprocess",
+            "--no-plots",
+            "--out",
+        ])
         .arg(&out)
         .output()
         .unwrap();
@@ -310,4 +318,83 @@ fn a_circle_entered_from_off_the_path_is_captured_where_commanded() {
     assert!(dr.abs() < 0.5, "{dr}");
     assert!(sum.max_abs_altitude_error_m < 0.05, "{sum:?}");
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// `sil-runner run FILE ARGS… --no-plots --out OUT` from the repository root; the summary.
+fn run_cli(file: &Path, out: &Path, args: &[&str]) -> serde_json::Value {
+    let o = Command::new(env!("CARGO_BIN_EXE_sil-runner"))
+        .current_dir(repo())
+        .arg("run")
+        .arg(file)
+        .args(args)
+        .arg("--no-plots")
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let sum: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    // The console names what was flown, as the summary does.
+    let line = format!(
+        "plant: {}; mode: {}",
+        sum["plant"].as_str().unwrap(),
+        sum["mode"].as_str().unwrap()
+    );
+    assert!(stdout.contains(&line), "{stdout}");
+    sum
+}
+
+#[test]
+fn the_scenario_picks_mode_and_plant_unless_the_command_line_overrides() {
+    let dir = scratch("mode-plant");
+    let base = std::fs::read_to_string(repo().join("scenarios/climb-light-deformed.toml"))
+        .unwrap()
+        .replace("end_time_s = 600.0", "end_time_s = 1.0");
+    let write = |name: &str, keys: &str| {
+        let p = dir.join(name);
+        let text = base.replace("end_time_s = 1.0", &format!("end_time_s = 1.0\n{keys}"));
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let plain = write("plain.toml", "");
+    let inproc = write("inproc.toml", "mode = \"inprocess\"");
+    let aero = write("aero.toml", "mode = \"inprocess\"\nplant = \"aeroelastic\"");
+    let standin = "standin-rigid-quasi-steady";
+
+    // No key, no option: the scenario defaults, lockstep (two processes) on the stand-in.
+    let s = run_cli(&plain, &dir.join("plain"), &[]);
+    assert_eq!(
+        (s["mode"].as_str(), s["plant"].as_str()),
+        (Some("lockstep"), Some(standin))
+    );
+    assert!(s["processes"]["fcs"]["pid"].as_u64().is_some(), "{s}");
+    assert_eq!(s["steps"], 21);
+    // mode = "inprocess" in the file and no --mode: one process, no IPC figures.
+    let s = run_cli(&inproc, &dir.join("inproc"), &[]);
+    assert_eq!(s["mode"], "inprocess");
+    assert!(
+        s["processes"].is_null() && s["ipc_round_trip_us"].is_null(),
+        "{s}"
+    );
+    // --mode wins over the file.
+    let s = run_cli(&inproc, &dir.join("inproc-ls"), &["--mode", "lockstep"]);
+    assert_eq!(s["mode"], "lockstep");
+    assert!(s["ipc_round_trip_us"]["p50"].as_f64().unwrap() > 0.0, "{s}");
+    // plant = "aeroelastic" in the file: the frozen-shape plant for structure = "deformed" …
+    let s = run_cli(&aero, &dir.join("aero"), &[]);
+    assert_eq!(
+        (s["mode"].as_str(), s["plant"].as_str()),
+        (Some("inprocess"), Some("aeroelastic-deformed"))
+    );
+    // … and --plant wins over the file.
+    let s = run_cli(&aero, &dir.join("aero-standin"), &["--plant", "standin"]);
+    assert_eq!(s["plant"], standin);
+    let _ = std::fs::remove_dir_all(&dir);
 }

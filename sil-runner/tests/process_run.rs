@@ -3,11 +3,12 @@
 //! either process is paused (SIGSTOP/SIGCONT) mid-run; a killed or silent flight software is
 //! reported with its exit status, the plant applies the failsafe after the documented number
 //! of control periods and the logs up to then are kept; injected drops and duplicates are
-//! counted exactly by every sequence monitor; no process and no iceoryx2 file of the run is left.
+//! counted exactly by every sequence monitor; a killed plant process is reported with the plant
+//! that was configured and the rows it wrote; no process and no iceoryx2 file of the run is left.
 
 use serde_json::Value;
 use sil_runner::run::{Outcome, RunOptions, Summary, run_scenario};
-use sil_runner::scenario::{Mode, Scenario};
+use sil_runner::scenario::{Mode, PlantKind, Scenario, Structure};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -520,4 +521,56 @@ fn ctrl_c_reaps_the_children_and_retires_the_namespace() {
     assert_eq!(sum.outcome, Outcome::Interrupted);
     assert_clean(&sum);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_killed_plant_process_is_reported_with_the_configured_plant() {
+    // The aeroelastic plant reads its vehicle file: an absolute path (tests run in sil-runner/).
+    let mut s = scenario(30.0);
+    s.vehicle = repo()
+        .join("vehicles/flying-wing.toml")
+        .display()
+        .to_string();
+    for (kind, structure, name, note) in [
+        (
+            PlantKind::Aeroelastic,
+            Structure::Flexible,
+            sil_runner::aeroelastic::FLEXIBLE_NAME,
+            sil_runner::aeroelastic::FLEXIBLE_NOTE,
+        ),
+        (
+            PlantKind::Standin,
+            Structure::Flexible,
+            sil_runner::standin::PLANT_NAME,
+            sil_runner::plant::STANDIN_NOTE,
+        ),
+    ] {
+        s.structure = structure;
+        let out = scratch(&format!("kill-plant-{}", kind.key()));
+        let mut o = options(&out, Mode::Lockstep);
+        o.plant = kind;
+        // The plant process SIGKILLs itself before publishing frame 5 (t = 0.25 s).
+        o.faults.add("kill-plant=5").unwrap();
+        let sum = run_scenario(&s, "noisy", &o).unwrap();
+        assert_eq!(sum.outcome, Outcome::ProcessFailed, "{sum:?}");
+        // The plant wrote no summary: the runner's names the plant configured, not a default.
+        assert_eq!((sum.plant.as_str(), sum.plant_note.as_str()), (name, note));
+        let on_disk = summary_of(&out);
+        assert_eq!(on_disk.plant, name);
+        assert_eq!(on_disk.outcome, Outcome::ProcessFailed);
+        let p = sum.processes.as_ref().unwrap();
+        assert_eq!(p.plant.signal, Some(9), "{p:?}");
+        assert!(
+            sum.reason
+                .contains("plant process killed by signal 9 (SIGKILL)"),
+            "{}",
+            sum.reason
+        );
+        // Frames 0 … 4 were flown and recorded before the kill; the summary says so.
+        assert_eq!(rows(&out.join("truth.csv")).len(), 5);
+        assert_eq!(sum.steps, 5);
+        assert!((sum.sim_time_s - 0.2).abs() < 1e-9, "{}", sum.sim_time_s);
+        assert_clean(&sum);
+        let _ = std::fs::remove_dir_all(&out);
+    }
 }
