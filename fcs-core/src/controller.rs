@@ -2,6 +2,7 @@
 //!
 //! ```text
 //! SensorFrame ─► health (supervisor.assess) ─► shape + mean axes (FlexibleStateEstimator)
+//!   ─► structural-mode low-pass of Ω_M (crate::filter)
 //!   ─► L1 guidance + altitude law ─► onboard rigid model of the current shape
 //!   ─► multistep NDI (force Newton, Euler-rate and rate loops, moment inversion)
 //!   ─► supervisor.command (mode logic, allocation, saturation, sanitize) ─► ActuatorCommand
@@ -15,6 +16,7 @@
 
 use crate::Real;
 use crate::allocation::ControlDemand;
+use crate::filter::LowPass3;
 use crate::guidance::{GuidanceConfig, GuidanceOutput, L1Guidance, Path, PathError};
 use crate::health::{Supervisor, SupervisorConfig};
 use crate::mean_axis::{
@@ -49,6 +51,9 @@ pub struct ControllerConfig<T: Real, const NS: usize, const NN: usize, const NM:
     pub gravity_m_s2: T,
     /// Inversion gains and limits (gains and V_c are replaced by each mission upload).
     pub ndi: NdiConfig<T>,
+    /// Time constant of the structural-mode low-pass on the mean-axis angular velocity fed to
+    /// the inversion (s; 0 = unfiltered, the paper's literal form; [`crate::filter`]). Seed 0.2.
+    pub rate_filter_time_constant_s: T,
     /// Health checks, mode logic, safe law, actuator limits and trim.
     pub supervisor: SupervisorConfig<T>,
     /// Guidance limits (L1 and L_h are replaced by each mission upload).
@@ -82,6 +87,9 @@ pub enum ConfigError {
     Path(PathError),
     /// Level-flight trim of the onboard model did not converge.
     Trim,
+    /// The rate-filter time constant is negative, non-finite or above
+    /// [`crate::filter::MAX_TIME_CONSTANT_S`].
+    RateFilter,
 }
 
 /// What one controller step produced.
@@ -112,6 +120,7 @@ pub struct Controller<
     last_time_ns: Option<u64>,
     last_guidance: Option<GuidanceOutput<T>>,
     last_ndi: NdiOutput<T>,
+    rate_filter: LowPass3<T>,
 }
 
 /// Physical ranges accepted in a mission upload.
@@ -159,6 +168,8 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
         if !config.guidance.is_valid() {
             return Err(ConfigError::Guidance);
         }
+        let rate_filter =
+            LowPass3::new(config.rate_filter_time_constant_s).ok_or(ConfigError::RateFilter)?;
         let shape = ShapeEstimator::new(config.geometry);
         let estimator = FlexibleStateEstimator::new(shape, config.mass, config.rotary_inertia)
             .map_err(ConfigError::Mass)?;
@@ -176,6 +187,7 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
             last_time_ns: None,
             last_guidance: None,
             last_ndi: NdiOutput::default(),
+            rate_filter,
         };
         c.upload_mission(mission)?;
         // Onboard model of the undeformed shape, at rest, for the initial trim.
@@ -321,6 +333,10 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
             let (root, _q_status) =
                 RootMotion::<T>::from_sensor_frame(frame, &self.config.gnss_origin_i_m);
             let (_shape_status, ma_status) = self.estimator.update(&kappa, &valid, dt_s, &root);
+            // The filter follows every usable frame so that it is current when Normal resumes.
+            let omega_filtered_ma = self
+                .rate_filter
+                .update(&self.estimator.mean_axis.out.omega_ma_ma_rad_s, dt_s);
 
             if assessment.mode == ControllerMode::Normal && !ma_status.non_finite_input {
                 let out = &self.estimator.mean_axis.out;
@@ -348,7 +364,8 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
                     )
                 {
                     self.aircraft = ac;
-                    let inputs = NdiInputs::from_estimates(out, &g);
+                    let mut inputs = NdiInputs::from_estimates(out, &g);
+                    inputs.omega_ma_rad_s = omega_filtered_ma;
                     let n = self.ndi.update(&self.aircraft, &inputs);
                     self.last_ndi = n;
                     if n.flags.contains(NdiFlags::NEWTON_NOT_CONVERGED) {

@@ -157,6 +157,7 @@ pub fn seed_config<T: Real>(
         air_density_kg_m3: T::cast_f64(AIR_DENSITY_KG_M3),
         gravity_m_s2: T::cast_f64(GRAVITY_M_S2),
         ndi: NdiConfig::seed(),
+        rate_filter_time_constant_s: T::cast_f64(0.2),
         supervisor: SupervisorConfig::seed(),
         guidance: GuidanceConfig::seed(),
         gnss_origin_i_m: [0.0; 3],

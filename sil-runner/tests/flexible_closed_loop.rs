@@ -1,0 +1,102 @@
+//! The controller on the FLEXIBLE aeroelastic plant (climb-light, 20 Hz, 4 plant sub-steps).
+//!
+//! Without rate filtering (τ = 0, the paper's literal Eq. 24) the rate loop feeds the wing's
+//! lightly damped antisymmetric elastic motion back through the aileron and differential thrust:
+//! a roll/yaw oscillation with a period of four control samples (5 Hz, aliased) grows by three
+//! orders of magnitude in 30 s. With the structural-mode filter (`fcs_core::filter`, seed
+//! τ = 0.2 s) the lateral commands stay at round-off level and the climb follows the altitude
+//! law. Both halves are asserted, so the test fails if the instability comes back or if the
+//! filter stops being what removes it.
+
+use fcs_core::vehicle::{SeedController, seed_config};
+use hal::ActuatorCommand;
+use sil_runner::aeroelastic::FlexiblePlant;
+use sil_runner::plant::Plant;
+use sil_runner::scenario::Scenario;
+use std::path::Path;
+
+struct Flight {
+    /// max |ΔT| (N) over 40..60 s.
+    max_abs_delta_thrust_n: f64,
+    /// max |δa| (rad) over 40..60 s.
+    max_abs_aileron_rad: f64,
+    /// cg altitude gained after 60 s (m).
+    climb_m: f64,
+}
+
+fn fly(rate_filter_time_constant_s: f64) -> Flight {
+    std::env::set_current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("..")).unwrap();
+    let s = Scenario::load(Path::new("scenarios/climb-light.toml")).unwrap();
+    let mission = s.mission_upload(1);
+    let mut cfg = seed_config::<f64>(s.payload_kg).unwrap();
+    cfg.rate_filter_time_constant_s = rate_filter_time_constant_s;
+    let mut ctl = SeedController::<f64>::init(cfg, &mission).unwrap();
+    let period_ns = (1e9 / s.control_rate_hz).round() as u64;
+    let mut plant = FlexiblePlant::trimmed(
+        Path::new(&s.vehicle),
+        s.payload_kg,
+        s.initial.speed_m_s,
+        s.initial.position_i_m,
+        s.initial_heading_rad(),
+        period_ns,
+        4,
+        &s.sensors,
+    )
+    .unwrap();
+    let z0 = plant.truth().cg_position_i_m[2];
+    let mut f = Flight {
+        max_abs_delta_thrust_n: 0.0,
+        max_abs_aileron_rad: 0.0,
+        climb_m: 0.0,
+    };
+    let steps = (60.0 * s.control_rate_hz).round() as usize;
+    for _ in 0..steps {
+        let frame = plant.sensor_frame();
+        let out = ctl.step(&frame);
+        let cmd: ActuatorCommand = out.command;
+        if plant.time_s() >= 40.0 {
+            let n = ctl.last_ndi();
+            f.max_abs_delta_thrust_n = f
+                .max_abs_delta_thrust_n
+                .max(n.controls.delta_thrust_n.abs());
+            f.max_abs_aileron_rad = f.max_abs_aileron_rad.max(n.controls.aileron_rad.abs());
+        }
+        if plant.advance(&cmd).is_err() {
+            // A lost aircraft counts as saturated lateral commands.
+            f.max_abs_delta_thrust_n = f64::INFINITY;
+            break;
+        }
+    }
+    f.climb_m = plant.truth().cg_position_i_m[2] - z0;
+    f
+}
+
+#[test]
+fn rate_filter_removes_the_aliased_elastic_oscillation() {
+    let filtered = fly(0.2);
+    // Straight climb, symmetric aircraft: lateral commands at round-off level.
+    assert!(
+        filtered.max_abs_delta_thrust_n < 0.05,
+        "filtered ΔT {}",
+        filtered.max_abs_delta_thrust_n
+    );
+    assert!(
+        filtered.max_abs_aileron_rad < 1e-3,
+        "filtered δa {}",
+        filtered.max_abs_aileron_rad
+    );
+    // Altitude law (L_h = 1219 m, V = 12.19 m/s: τ = 100 s): 12.19 (1 − e^{−0.6}) = 5.5 m after
+    // 60 s from a level start; the flexible aircraft climbs 5.0–6.5 m.
+    assert!(
+        (5.0..6.5).contains(&filtered.climb_m),
+        "filtered climb {}",
+        filtered.climb_m
+    );
+    let raw = fly(0.0);
+    assert!(
+        raw.max_abs_delta_thrust_n > 20.0 && raw.max_abs_aileron_rad > 0.1,
+        "unfiltered rate feedback stayed quiet: ΔT {} N, δa {} rad",
+        raw.max_abs_delta_thrust_n,
+        raw.max_abs_aileron_rad
+    );
+}
