@@ -8,8 +8,9 @@
 //! and validated (with its overrides applied) before anything runs. Schema: `docs/campaigns.md`.
 //!
 //! Overrides are a small typed set. `end_time_s`, `mode`, `plant` and `precision` go to the
-//! child's command line (absent: the child flies the scenario's own `mode` and `plant`); `payload_kg`, `structure`, `circle_radius_m` and `initial_position_i_m` change the
-//! scenario itself, so the campaign writes the derived scenario into the run's directory
+//! child's command line (absent: the child flies the scenario's own `mode` and `plant`);
+//! `payload_kg`, `structure`, `circle_radius_m` and `initial_position_i_m` change the scenario
+//! itself, so the campaign writes the derived scenario into the run's directory
 //! (`DIR/NAME/NAME.toml`, re-validated) and flies that file: every run can be repeated by hand
 //! with the command printed in `DIR/NAME/command.txt`.
 //!

@@ -2,7 +2,8 @@
 //! angles in degrees, altitude as the change from the initial cg altitude): ground track with
 //! the commanded path, ΔR (circles), altitude, mean-axis pitch, thrust per engine, flap
 //! deflections (symmetric and differential), ΔT with −T/2, roll angle. Plotters' SVG backend
-//! needs no font files. Every plot title says that the plant is the rigid stand-in.
+//! needs no font files. Every plot title names the plant flown (`[stand-in rigid plant]`,
+//! `[aeroelastic-flexible plant]`, `[aeroelastic-deformed plant]`).
 
 use crate::scenario::{PathType, Scenario};
 use crate::standin::Truth;
@@ -17,6 +18,7 @@ const MAX_POINTS: usize = 4000;
 #[derive(Clone, Debug, Default)]
 pub struct PlotData {
     title: String,
+    plant_label: String,
     path: Vec<(f64, f64)>,
     line: bool,
     altitude_cmd_rel_m: f64,
@@ -123,9 +125,10 @@ const COLOURS: [RGBColor; 5] = [
 ];
 
 impl PlotData {
-    /// Empty data for `scenario`; `altitude_cmd_m` and `z0_m` are the commanded and initial cg
-    /// altitudes (the altitude plot shows changes from `z0_m`).
-    pub fn new(scenario: &Scenario, altitude_cmd_m: f64, z0_m: f64) -> Self {
+    /// Empty data for `scenario` flown on the plant named `plant` (`summary.json` `plant`);
+    /// `altitude_cmd_m` and `z0_m` are the commanded and initial cg altitudes (the altitude plot
+    /// shows changes from `z0_m`).
+    pub fn new(scenario: &Scenario, plant: &str, altitude_cmd_m: f64, z0_m: f64) -> Self {
         let p = &scenario.mission.path;
         let path = match p.kind {
             PathType::Circle => {
@@ -154,6 +157,11 @@ impl PlotData {
         };
         Self {
             title: scenario.title.clone(),
+            plant_label: if plant == crate::standin::PLANT_NAME {
+                "stand-in rigid plant".into()
+            } else {
+                format!("{plant} plant")
+            },
             path,
             line: p.kind == PathType::Line,
             altitude_cmd_rel_m: altitude_cmd_m - z0_m,
@@ -203,7 +211,7 @@ impl PlotData {
         if self.t.is_empty() {
             return Ok(());
         }
-        let sub = |what: &str| format!("{what} — {} [stand-in rigid plant]", self.title);
+        let sub = |what: &str| format!("{what} — {} [{}]", self.title, self.plant_label);
         let t_desc = "t (s)";
         // Ground track (X horizontal, Y vertical, as seen from above).
         let s = self.stride();

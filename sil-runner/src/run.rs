@@ -619,7 +619,8 @@ pub fn fly(
     let mut reason = format!("reached end_time_s = {end_time_s} s");
     let mut sim_time_s = 0.0;
     let mut recorded = 0u64;
-    let mut plot_data = crate::plots::PlotData::new(scenario, altitude_cmd_m, prep.z_cg0_m);
+    let mut plot_data =
+        crate::plots::PlotData::new(scenario, plant.name(), altitude_cmd_m, prep.z_cg0_m);
     // Command held before the first answer: the plant's failsafe (the trim).
     let mut held = plant.failsafe_command();
     let mut telemetry = Telemetry::default();

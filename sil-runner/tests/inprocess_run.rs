@@ -320,14 +320,13 @@ fn a_circle_entered_from_off_the_path_is_captured_where_commanded() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
-/// `sil-runner run FILE ARGS… --no-plots --out OUT` from the repository root; the summary.
+/// `sil-runner run FILE ARGS… --out OUT` from the repository root; the summary.
 fn run_cli(file: &Path, out: &Path, args: &[&str]) -> serde_json::Value {
     let o = Command::new(env!("CARGO_BIN_EXE_sil-runner"))
         .current_dir(repo())
         .arg("run")
         .arg(file)
         .args(args)
-        .arg("--no-plots")
         .arg("--out")
         .arg(out)
         .output()
@@ -369,7 +368,7 @@ fn the_scenario_picks_mode_and_plant_unless_the_command_line_overrides() {
     let standin = "standin-rigid-quasi-steady";
 
     // No key, no option: the scenario defaults, lockstep (two processes) on the stand-in.
-    let s = run_cli(&plain, &dir.join("plain"), &[]);
+    let s = run_cli(&plain, &dir.join("plain"), &["--no-plots"]);
     assert_eq!(
         (s["mode"].as_str(), s["plant"].as_str()),
         (Some("lockstep"), Some(standin))
@@ -377,14 +376,18 @@ fn the_scenario_picks_mode_and_plant_unless_the_command_line_overrides() {
     assert!(s["processes"]["fcs"]["pid"].as_u64().is_some(), "{s}");
     assert_eq!(s["steps"], 21);
     // mode = "inprocess" in the file and no --mode: one process, no IPC figures.
-    let s = run_cli(&inproc, &dir.join("inproc"), &[]);
+    let s = run_cli(&inproc, &dir.join("inproc"), &["--no-plots"]);
     assert_eq!(s["mode"], "inprocess");
     assert!(
         s["processes"].is_null() && s["ipc_round_trip_us"].is_null(),
         "{s}"
     );
     // --mode wins over the file.
-    let s = run_cli(&inproc, &dir.join("inproc-ls"), &["--mode", "lockstep"]);
+    let s = run_cli(
+        &inproc,
+        &dir.join("inproc-ls"),
+        &["--mode", "lockstep", "--no-plots"],
+    );
     assert_eq!(s["mode"], "lockstep");
     assert!(s["ipc_round_trip_us"]["p50"].as_f64().unwrap() > 0.0, "{s}");
     // plant = "aeroelastic" in the file: the frozen-shape plant for structure = "deformed" …
@@ -393,8 +396,12 @@ fn the_scenario_picks_mode_and_plant_unless_the_command_line_overrides() {
         (s["mode"].as_str(), s["plant"].as_str()),
         (Some("inprocess"), Some("aeroelastic-deformed"))
     );
-    // … and --plant wins over the file.
+    // … and --plant wins over the file. The plot titles name the plant flown.
     let s = run_cli(&aero, &dir.join("aero-standin"), &["--plant", "standin"]);
     assert_eq!(s["plant"], standin);
+    let svg = |d: &str| std::fs::read_to_string(dir.join(d).join("altitude.svg")).unwrap();
+    assert!(svg("aero").contains("[aeroelastic-deformed plant]"));
+    assert!(svg("aero-standin").contains("[stand-in rigid plant]"));
+    assert!(!svg("aero").contains("stand-in"));
     let _ = std::fs::remove_dir_all(&dir);
 }
