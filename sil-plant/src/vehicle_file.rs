@@ -13,10 +13,11 @@
 use crate::actuators::ActuatorsConfig;
 use crate::aero::pod::{POD_DROP_M, POD_LENGTH_M};
 use crate::beam::model::{BeamModel, LumpedMass};
+use crate::beam::so3;
 use crate::sensors::config::SensorsConfig;
 use crate::strict_toml::{self, FieldError, FileErrors, Validate, Validator};
 use crate::structure_file::StructureFile;
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 use serde::Deserialize;
 
 /// Default payload (kg): the light payload, 100 lb (reference §1.1).
@@ -75,6 +76,9 @@ fn pod_drop() -> f64 {
 }
 
 /// `[[pods]]` entry (P&H 2006 only): a hanging mass with its own strip aerodynamics.
+///
+/// Mass and strip hang along −3 of the node's attachment frame ([`attachment_frame`]: the
+/// inboard element's frame at a kink, so mirrored pods are mirror images).
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 pub struct PodFile {
     /// Attachment node, signed arc length from the root (m).
@@ -84,6 +88,12 @@ pub struct PodFile {
     /// Distance the pod mass hangs below the reference line, along local −3 (m).
     #[serde(default = "pod_drop")]
     pub hang_m: f64,
+    /// Distance of the pod strip's centre (where its drag and side force act) below the
+    /// reference line, along local −3 (m); negative = above the line. Absent = `hang_m` (the
+    /// strip centred on the pod). A modelling key: the shipped P&H 2006 file sets a fitted
+    /// value (docs/theory/trim.md §4).
+    #[serde(default)]
+    pub aero_hang_m: Option<f64>,
     /// Pod lift-curve slope (1/rad).
     #[serde(default = "pod_cl_alpha")]
     pub cl_alpha_per_rad: f64,
@@ -93,6 +103,14 @@ pub struct PodFile {
     /// Pod length over which its strip acts (m).
     #[serde(default = "pod_length")]
     pub length_m: f64,
+}
+
+impl PodFile {
+    /// Distance of the pod strip's centre below the reference line (m): `aero_hang_m`, or
+    /// `hang_m` when absent.
+    pub fn aero_hang_m(&self) -> f64 {
+        self.aero_hang_m.unwrap_or(self.hang_m)
+    }
 }
 
 /// `[[engines]]` entry: follower thrust along local axis 2 at a node.
@@ -108,7 +126,7 @@ fn default_payload() -> f64 {
     DEFAULT_PAYLOAD_KG
 }
 
-/// `[payload]` table: point mass at the centre node.
+/// `[payload]` table: point mass at the centre node, on the reference line or hanging below it.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 pub struct PayloadFile {
     /// Signed arc length (m); must be 0 (the centre).
@@ -117,6 +135,12 @@ pub struct PayloadFile {
     /// Mass (kg); callers may override it ([`VehicleFile::with_payload_kg`]).
     #[serde(default = "default_payload")]
     pub mass_kg: f64,
+    /// Distance the payload hangs below the reference line, along local −3 of the centre
+    /// node's attachment frame (m); 0 = a nodal mass on the line (the seed paper's payload).
+    /// P&H 2006 / AeroBeams `create_Helios`: the payload rides in the centre pod, 0.9144 m
+    /// below the line.
+    #[serde(default)]
+    pub hang_m: f64,
 }
 
 impl Default for PayloadFile {
@@ -124,7 +148,33 @@ impl Default for PayloadFile {
         Self {
             s_m: 0.0,
             mass_kg: DEFAULT_PAYLOAD_KG,
+            hang_m: 0.0,
         }
+    }
+}
+
+/// Frame that a body hung from node `node` at signed arc length `s_m` (pods, their strips, the
+/// payload) is attached to, as the rotation from the node frame: components `x_h = h x_node`.
+///
+/// A node's own frame is that of the element ending there, so at a kink (element `node`
+/// starting with the rotation `Q = kink`, `c_start = Q c_node`) the two sides of a symmetric
+/// vehicle would hang their bodies from different elements (the left one from the outboard,
+/// tilted element, the right one from the inboard one). The attachment frame is the INBOARD
+/// element's on both sides: left of the root (`s < 0`) the element starting at the node
+/// (`h = Q`), right of it (`s > 0`) the element ending there (`h = I`); at the root itself the
+/// bisector `exp(½ log Q)`. Mirror images of each other for a mirror-symmetric beam; the
+/// identity wherever the beam has no kink. At the tips (one element) the node frame.
+pub fn attachment_frame(model: &BeamModel, node: usize, s_m: f64) -> Matrix3<f64> {
+    if node == 0 || node >= model.n_elements() {
+        return Matrix3::identity();
+    }
+    let q = model.elements[node].kink;
+    if s_m < 0.0 {
+        q
+    } else if s_m > 0.0 {
+        Matrix3::identity()
+    } else {
+        so3::exp(&(0.5 * so3::log(&q)))
     }
 }
 
@@ -247,9 +297,10 @@ impl VehicleFile {
             .collect())
     }
 
-    /// The structural model of the whole vehicle: the structure's beam plus the pods (masses
-    /// hanging `hang_m` below the node, along local −3) and the payload as lumped masses.
-    /// Engines are not loads here: their thrust is a control input.
+    /// The structural model of the whole vehicle: the structure's beam plus the pods and the
+    /// payload as lumped masses, hanging `hang_m` below their node along −3 of the node's
+    /// [`attachment_frame`] (offset `hᵀ (0, 0, −hang_m)` in node components). Engines are not
+    /// loads here: their thrust is a control input.
     pub fn to_model(&self) -> Result<BeamModel, FileErrors> {
         let mut model = self.structure.to_model()?;
         let mut v = Validator::new();
@@ -262,22 +313,27 @@ impl VehicleFile {
             });
         }
         let node_of = |s: f64| model.nearest_node(self.structure_s_m(s)).0;
+        let hung = |s: f64, hang_m: f64| {
+            let node = node_of(s);
+            LumpedMass {
+                node,
+                mass_kg: 0.0,
+                offset_b_m: attachment_frame(&model, node, s).transpose()
+                    * Vector3::new(0.0, 0.0, -hang_m),
+                inertia_b_kg_m2: Vector3::zeros(),
+                change: None,
+            }
+        };
         let mut extra = Vec::new();
         for p in &self.pods {
             extra.push(LumpedMass {
-                node: node_of(p.s_m),
                 mass_kg: p.mass_kg,
-                offset_b_m: Vector3::new(0.0, 0.0, -p.hang_m),
-                inertia_b_kg_m2: Vector3::zeros(),
-                change: None,
+                ..hung(p.s_m, p.hang_m)
             });
         }
         extra.push(LumpedMass {
-            node: node_of(self.payload.s_m),
             mass_kg: self.payload.mass_kg,
-            offset_b_m: Vector3::zeros(),
-            inertia_b_kg_m2: Vector3::zeros(),
-            change: None,
+            ..hung(self.payload.s_m, self.payload.hang_m)
         });
         model.lumped_masses.extend(extra);
         Ok(model)
@@ -335,6 +391,9 @@ impl VehicleFile {
             on_span(v, &p("s_m"), pod.s_m);
             v.non_negative(&p("mass_kg"), pod.mass_kg);
             v.non_negative(&p("hang_m"), pod.hang_m);
+            if let Some(a) = pod.aero_hang_m {
+                v.finite(&p("aero_hang_m"), a);
+            }
             v.positive(&p("cl_alpha_per_rad"), pod.cl_alpha_per_rad);
             v.non_negative(&p("cd0"), pod.cd0);
             v.positive(&p("length_m"), pod.length_m);
@@ -360,6 +419,7 @@ impl VehicleFile {
             v.error("payload.s_m", "the payload sits at the centre, s = 0");
         }
         v.non_negative("payload.mass_kg", self.payload.mass_kg);
+        v.non_negative("payload.hang_m", self.payload.hang_m);
         if let Some(s) = &self.sensors {
             s.validate_at("sensors", v);
         }
@@ -368,7 +428,10 @@ impl VehicleFile {
         }
     }
 
-    /// Engines, pods and the payload must sit on structure nodes.
+    /// Engines, pods and the payload must sit on structure nodes; an engine's thrust axis (node
+    /// +2) must be that of its attachment frame too (true at dihedral kinks, a rotation about
+    /// axis 2; a sweep or twist kink at an engine node would make mirrored engines point in
+    /// different directions, since the thrust acts along the node frame's +2).
     fn check_nodes(&self, model: &BeamModel, v: &mut Validator) {
         let tol = 1e-6 * model.length_m();
         let mut at_node = |path: String, s: f64| {
@@ -390,6 +453,21 @@ impl VehicleFile {
             at_node(format!("pods[{i}].s_m"), p.s_m);
         }
         at_node("payload.s_m".to_string(), self.payload.s_m);
+        for (i, e) in self.engines.iter().enumerate() {
+            let (node, d) = model.nearest_node(self.structure_s_m(e.s_m));
+            let h = attachment_frame(model, node, e.s_m);
+            let e2 = Vector3::y();
+            if d <= tol && (h.transpose() * e2 - e2).norm() > 1e-9 {
+                v.error(
+                    format!("engines[{i}].s_m"),
+                    format!(
+                        "{} m is a kink with sweep or twist: the thrust axis (node +2) would \
+                         differ from the mirrored engine's; only dihedral kinks may carry engines",
+                        e.s_m
+                    ),
+                );
+            }
+        }
     }
 }
 
@@ -434,5 +512,78 @@ pub fn check_airfoils(structure: &StructureFile, airfoils: &[AirfoilFile], v: &m
                 ),
             );
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::beam::physics::BeamState;
+    use crate::flight::model::{AeroOptions, AircraftModel};
+
+    fn ph2006_text() -> String {
+        let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../vehicles/patil-hodges-2006.toml");
+        std::fs::read_to_string(p).unwrap()
+    }
+
+    #[test]
+    fn hang_keys_are_strict() {
+        let text = ph2006_text()
+            .replace(
+                "mass_kg = 45.35\nhang_m = 0.9144",
+                "mass_kg = 45.35\nhang_m = -0.1",
+            )
+            .replacen("aero_hang_m = -0.9144", "aero_hang_m = nan", 1);
+        let err = VehicleFile::parse_str(&text, "t.toml").unwrap_err();
+        let paths: Vec<&str> = err.errors.iter().map(|e| e.path.as_str()).collect();
+        assert!(paths.contains(&"payload.hang_m"), "{paths:?}");
+        assert!(paths.contains(&"pods[0].aero_hang_m"), "{paths:?}");
+        // Absent keys: payload on the line, pod strip centred on the pod mass.
+        let v = VehicleFile::parse_str(
+            &ph2006_text()
+                .replace("aero_hang_m = -0.9144\n", "")
+                .replace("mass_kg = 45.35\nhang_m = 0.9144\n", "mass_kg = 45.35\n"),
+            "t.toml",
+        )
+        .unwrap();
+        assert_eq!(v.payload.hang_m, 0.0);
+        assert!(v.pods.iter().all(|p| p.aero_hang_m() == p.hang_m));
+    }
+
+    #[test]
+    fn kink_pods_hang_vertically_and_mirror_each_other() {
+        // Undeformed P&H 2006 beam: the three pod masses and pod strips hang straight down
+        // (inertial −Z) from their nodes, although the left kink node's own frame is the tilted
+        // outboard element's; the payload too.
+        let v = VehicleFile::parse_str(&ph2006_text(), "ph.toml").unwrap();
+        let model = v.to_model().unwrap();
+        let st = BeamState::undeformed(&model);
+        for lm in &model.lumped_masses {
+            let d_i = st.c_bi[lm.node].transpose() * lm.offset_b_m;
+            assert!(
+                (d_i - Vector3::new(0.0, 0.0, -0.9144)).norm() < 1e-12,
+                "{d_i}"
+            );
+        }
+        let a = AircraftModel::from_vehicle(&v, &AeroOptions::default()).unwrap();
+        assert_eq!(a.pods.len(), 3);
+        for p in &a.pods {
+            let c = st.c_bi[p.node];
+            // Strip centre 0.9144 m ABOVE the node (the fitted aero_hang_m), span axis down.
+            let centre_i = c.transpose() * p.strip.offset_b_m;
+            assert!((centre_i - Vector3::new(0.0, 0.0, 0.9144)).norm() < 1e-12);
+            let span_i = (p.strip.c_pb * c).transpose() * Vector3::x();
+            assert!(
+                (span_i - Vector3::new(0.0, 0.0, -1.0)).norm() < 1e-12,
+                "{span_i}"
+            );
+        }
+        // Kink node frames differ by the 10° dihedral on the two sides.
+        let left = model.nearest_node(v.structure_s_m(-24.384)).0;
+        let h = attachment_frame(&model, left, -24.384);
+        assert!((so3::log(&h).norm() - 10f64.to_radians()).abs() < 1e-12);
+        let right = model.nearest_node(v.structure_s_m(24.384)).0;
+        assert_eq!(attachment_frame(&model, right, 24.384), Matrix3::identity());
     }
 }

@@ -2,6 +2,7 @@
 //! reference data (§1), the payload override is isolated, errors name every bad key path, and the
 //! seed wing's free-free modes have six rigid-body zeros.
 
+use nalgebra::Vector3;
 use sil_plant::beam::modes;
 use sil_plant::beam::physics::{BeamState, NoLoads};
 use sil_plant::vehicle_file::VehicleFile;
@@ -41,12 +42,16 @@ fn patil_hodges_file_mass_with_pods() {
     let full = v.total_mass_kg().unwrap();
     assert!((full - empty - 45.35).abs() < 1e-9);
     assert!((v.structure.sections[0].torsional_stiffness_n_m2 - 1.6530e5).abs() < 1e-6);
-    // Pod masses hang 0.9144 m below the reference line of their node.
+    // Pod masses hang 0.9144 m below the reference line of their node (in the inboard
+    // element's frame at a kink: node components tilted by the 10° dihedral on the left); the
+    // payload (last lumped mass) rides in the centre pod.
     let model = v.to_model().unwrap();
-    let pods: Vec<_> = model
-        .lumped_masses
+    let n = model.lumped_masses.len();
+    let payload = &model.lumped_masses[n - 1];
+    assert!((payload.offset_b_m - Vector3::new(0.0, 0.0, -0.9144)).norm() < 1e-12);
+    let pods: Vec<_> = model.lumped_masses[..n - 1]
         .iter()
-        .filter(|l| (l.offset_b_m.z + 0.9144).abs() < 1e-12)
+        .filter(|l| (l.offset_b_m.norm() - 0.9144).abs() < 1e-12 && l.offset_b_m.y == 0.0)
         .collect();
     assert_eq!(pods.len(), 3);
     let s: Vec<f64> = pods

@@ -81,6 +81,21 @@ impl PodStrip {
         }
     }
 
+    /// A vertical pod strip (span axis along −3 of the attachment frame H) centred
+    /// `drop_m` below the attachment point (negative: above), with `section` and `length_m`.
+    /// `h` is the attachment frame relative to the node frame B (`x_H = h x_B`,
+    /// [`crate::vehicle_file::attachment_frame`]); the geometry is stored in B components:
+    /// `offset_b = hᵀ (0, 0, −drop_m)`, `c_pb = c_ph h` with `c_ph` of [`Self::ph2006`].
+    pub fn hanging(section: SectionAero, length_m: f64, drop_m: f64, h: &Matrix3<f64>) -> Self {
+        let base = Self::ph2006();
+        Self {
+            section,
+            length_m,
+            offset_b_m: h.transpose() * Vector3::new(0.0, 0.0, -drop_m),
+            c_pb: base.c_pb * h,
+        }
+    }
+
     /// Quasi-steady pod loads for the attachment point's air-relative motion `motion` (B
     /// components; the pod frame is rigidly attached). Fills `jac` if given.
     pub fn loads(

@@ -12,7 +12,7 @@ use crate::aero::{AeroModelKind, AirData, DEFAULT_INFLOW_STATES, PodStrip, Secti
 use crate::aero::{SEA_LEVEL_DENSITY_KG_M3, WingAero};
 use crate::beam::model::BeamModel;
 use crate::strict_toml::{FieldError, FileErrors};
-use crate::vehicle_file::VehicleFile;
+use crate::vehicle_file::{VehicleFile, attachment_frame};
 use nalgebra::{Matrix3, Vector3};
 
 /// Largest number of Peters inflow states per strip the flight loads support (stack buffers,
@@ -85,9 +85,12 @@ pub struct AircraftModel {
 }
 
 impl AircraftModel {
-    /// Compiles a vehicle file: `to_model()` beam (pods and payload as lumped masses), one strip
-    /// per element with the segment's chord/reference axis and its section's airfoil, flaps by
-    /// the `[[flaps]]` intervals, pod strips, the five engines.
+    /// Compiles a vehicle file: `to_model()` beam (pods and payload as lumped masses, hanging
+    /// from their node's [`attachment_frame`]), one strip per element with the segment's
+    /// chord/reference axis and its section's airfoil, flaps by the `[[flaps]]` intervals, pod
+    /// strips (vertical members centred `aero_hang_m` below the line in the same attachment
+    /// frame, [`PodStrip::hanging`]), the five engines (thrust along node +2, which the vehicle
+    /// check keeps common to both sides of a kink).
     pub fn from_vehicle(vehicle: &VehicleFile, options: &AeroOptions) -> Result<Self, FileErrors> {
         let beam = vehicle.to_model()?;
         let half = 0.5 * vehicle.span_m();
@@ -145,14 +148,18 @@ impl AircraftModel {
             .pods
             .iter()
             .map(|p| {
-                let mut strip = PodStrip::ph2006();
-                strip.section.cl_alpha_per_rad = p.cl_alpha_per_rad;
-                strip.section.cd0 = p.cd0;
-                strip.length_m = p.length_m;
-                strip.offset_b_m = Vector3::new(0.0, 0.0, -p.hang_m);
+                let node = node_of(p.s_m);
+                let mut section = SectionAero::pod_ph2006();
+                section.cl_alpha_per_rad = p.cl_alpha_per_rad;
+                section.cd0 = p.cd0;
                 PodAttachment {
-                    node: node_of(p.s_m),
-                    strip,
+                    node,
+                    strip: PodStrip::hanging(
+                        section,
+                        p.length_m,
+                        p.aero_hang_m(),
+                        &attachment_frame(&beam, node, p.s_m),
+                    ),
                 }
             })
             .collect();

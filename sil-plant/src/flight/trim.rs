@@ -582,9 +582,10 @@ pub fn trim(aircraft: &AircraftModel, settings: &TrimSettings) -> Result<TrimRes
         tolerance: (1e-7 / fm.force_ref_n).clamp(3e-14, 1e-10),
     };
     // Polish the element forces by Newton on the full beam only if the mirror is already an
-    // equilibrium of it to 1e-6 (a symmetric vehicle). An asymmetric one (e.g. pods hung from
-    // differently oriented kink-node frames) would otherwise take the asymmetry as a reaction at
-    // the clamped left tip and bend; its mirrored state is returned with that residual.
+    // equilibrium of it to 1e-6 (a symmetric vehicle: the shipped ones, whose kink-node pods hang
+    // from the inboard frame on both sides, `vehicle_file::attachment_frame`, reach 4e-11). An
+    // asymmetric one would otherwise take the asymmetry as a reaction at the clamped left tip
+    // and bend; its mirrored state is returned with that residual.
     let residual_of = |st: &BeamState, ws: &mut NewtonWorkspace| {
         let p = statics::StaticProblem {
             model: &fm,
