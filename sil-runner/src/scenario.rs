@@ -632,7 +632,6 @@ type = "payload-step"
     fn mode_and_plant_keys_default_and_parse() {
         let s = Scenario::parse(&format!("{MINIMAL}{MISSION}"), "t.toml").unwrap();
         assert_eq!((s.mode, s.plant), (Mode::Lockstep, DEFAULT_PLANT));
-        assert_eq!(DEFAULT_PLANT, PlantKind::Standin);
         let text = format!("{MINIMAL}mode = \"inprocess\"\nplant = \"aeroelastic\"\n{MISSION}");
         let s = Scenario::parse(&text, "t.toml").unwrap();
         assert_eq!((s.mode, s.plant), (Mode::Inprocess, PlantKind::Aeroelastic));

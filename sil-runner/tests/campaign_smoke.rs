@@ -243,13 +243,18 @@ fn a_hung_run_is_killed_and_a_mismatch_is_exit_3() {
     assert_eq!(rows[0][col(&h, "outcome")], "completed");
     assert_eq!(rows[0][col(&h, "matches")], "no");
     let checks = &rows[0][col(&h, "checks")];
-    // After 5 s of a 12.19-m climb with tau = 100 s, |h - h_c| is still about 12 m.
     assert!(
         checks.contains("outcome saturated: completed (MISMATCH)"),
         "{checks}"
     );
+    // After 5 s of a 12.19-m climb with tau = 100 s, h - h_c is still about -12 m: between the
+    // first-order value -12.19 exp(-5/100) = -11.6 m and the start (less a small initial sink).
+    let key = "final |h-h_c| <= 0.3 m: ";
+    let at = checks.find(key).map(|i| &checks[i + key.len()..]).unwrap();
+    let measured: f64 = at.split(' ').next().unwrap().parse().unwrap();
+    assert!((-12.5..-11.6).contains(&measured), "{checks}");
     assert!(
-        checks.contains("final |h-h_c| <= 0.3 m: -12.1") && checks.contains("m (MISMATCH)"),
+        at.starts_with(&format!("{measured:.3} m (MISMATCH)")),
         "{checks}"
     );
 }
@@ -463,9 +468,15 @@ fn plant_and_mode_reach_each_run_and_the_table_names_what_was_flown() {
         r[col(&h, c)].clone()
     };
     let standin = "standin-rigid-quasi-steady";
+    // Runs without a `plant` anywhere fly the default plant (one constant).
+    let default_plant = sil_runner::run::plant_identity(
+        sil_runner::scenario::DEFAULT_PLANT,
+        sil_runner::scenario::Structure::Deformed,
+    )
+    .0;
     for (n, plant, mode) in [
-        ("file-mode", standin, "inprocess"),
-        ("run-mode", standin, "lockstep"),
+        ("file-mode", default_plant, "inprocess"),
+        ("run-mode", default_plant, "lockstep"),
         ("p-standin", standin, "inprocess"),
         ("p-aeroelastic", "aeroelastic-deformed", "inprocess"),
     ] {
@@ -481,8 +492,11 @@ fn plant_and_mode_reach_each_run_and_the_table_names_what_was_flown() {
         assert_eq!(cmd.contains("--plant"), n.starts_with("p-"), "{cmd}");
     }
     let md = std::fs::read_to_string(out.join("outcomes.md")).unwrap();
+    let mut flown = vec!["aeroelastic-deformed", standin, default_plant];
+    flown.sort_unstable();
+    flown.dedup();
     assert!(
-        md.contains(&format!("Plant(s): aeroelastic-deformed, {standin}.")),
+        md.contains(&format!("Plant(s): {}.", flown.join(", "))),
         "{md}"
     );
 

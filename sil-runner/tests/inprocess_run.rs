@@ -4,8 +4,8 @@
 //! summary carries every documented key; the scenario's `mode` and `plant` keys decide unless
 //! `--mode` / `--plant` are given.
 
-use sil_runner::run::{Outcome, RunOptions, run_scenario};
-use sil_runner::scenario::Scenario;
+use sil_runner::run::{Outcome, RunOptions, plant_identity, run_scenario};
+use sil_runner::scenario::{DEFAULT_PLANT, PlantKind, Scenario, Structure};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -21,8 +21,10 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
+/// Library options for these stand-in tests: the plant is pinned (not the default plant).
 fn quiet(out: &Path) -> RunOptions {
     let mut o = RunOptions::new(out);
+    o.plant = PlantKind::Standin;
     o.progress = false;
     o.plots = false;
     o
@@ -210,6 +212,8 @@ fn a_diverging_plant_stops_with_its_time_and_cause_and_keeps_its_rows() {
             file.to_str().unwrap(),
             "--mode",
             "inprocess",
+            "--plant",
+            "standin",
             "--no-plots",
             "--out",
         ])
@@ -366,12 +370,14 @@ fn the_scenario_picks_mode_and_plant_unless_the_command_line_overrides() {
     let inproc = write("inproc.toml", "mode = \"inprocess\"");
     let aero = write("aero.toml", "mode = \"inprocess\"\nplant = \"aeroelastic\"");
     let standin = "standin-rigid-quasi-steady";
+    // What a scenario without a `plant` key flies (one constant; the default may change).
+    let default_plant = plant_identity(DEFAULT_PLANT, Structure::Deformed).0;
 
-    // No key, no option: the scenario defaults, lockstep (two processes) on the stand-in.
+    // No key, no option: the scenario defaults, lockstep (two processes) on the default plant.
     let s = run_cli(&plain, &dir.join("plain"), &["--no-plots"]);
     assert_eq!(
         (s["mode"].as_str(), s["plant"].as_str()),
-        (Some("lockstep"), Some(standin))
+        (Some("lockstep"), Some(default_plant))
     );
     assert!(s["processes"]["fcs"]["pid"].as_u64().is_some(), "{s}");
     assert_eq!(s["steps"], 21);

@@ -44,8 +44,10 @@ fn scenario(end_s: f64) -> Scenario {
     Scenario::parse(&scenario_text(end_s), "noisy-climb.toml").unwrap()
 }
 
+/// Options for these harness tests: the stand-in plant pinned (fast; not the default plant).
 fn options(out: &Path, mode: Mode) -> RunOptions {
     let mut o = RunOptions::new(out);
+    o.plant = PlantKind::Standin;
     o.mode = mode;
     o.progress = false;
     o.plots = false;
@@ -209,6 +211,8 @@ fn run_with_pause(file: &Path, out: &Path, who: &str) -> i32 {
             file.to_str().unwrap(),
             "--mode",
             "lockstep",
+            "--plant",
+            "standin",
             "--no-plots",
             "--out",
         ])
@@ -350,6 +354,8 @@ fn killed_fcs_is_reported_and_the_plant_applies_the_failsafe() {
             file.to_str().unwrap(),
             "--mode",
             "lockstep",
+            "--plant",
+            "standin",
             "--no-plots",
             "--out",
         ])
@@ -493,6 +499,8 @@ fn ctrl_c_reaps_the_children_and_retires_the_namespace() {
             file.to_str().unwrap(),
             "--mode",
             "realtime",
+            "--plant",
+            "standin",
             "--no-plots",
             "--out",
         ])
