@@ -5,7 +5,9 @@
 //! kind of inputs a controller gives). Prints simulated seconds per wall second and per CPU
 //! second, Newton iterations and Jacobians per step.
 //!
-//! Run: `cargo bench -p sil-plant --bench flight [-- SIMULATED_SECONDS]` (default 20 s).
+//! Run: `cargo bench -p sil-plant --bench flight [-- SIMULATED_SECONDS] [FILTER...]` (default
+//! 20 s; filters such as `unsteady manoeuvre` restrict the runs to the model kinds / input
+//! histories whose names contain them, case-insensitive — for profilers).
 
 #[path = "../tests/flight_common/mod.rs"]
 mod flight_common;
@@ -54,11 +56,33 @@ fn main() {
         .skip(1)
         .find_map(|a| a.parse().ok())
         .unwrap_or(20.0);
+    let filters: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| a.parse::<f64>().is_err() && !a.starts_with('-'))
+        .map(|a| a.to_lowercase())
+        .collect();
+    // Every filter must name the model kind or the input history of a run.
+    let wanted = |kind: &str, scenario: &str| {
+        let (k, sc) = (kind.to_lowercase(), scenario.to_lowercase());
+        filters
+            .iter()
+            .all(|f| k.contains(f.as_str()) || sc.contains(f.as_str()))
+    };
     let h = 0.01;
     for kind in [AeroModelKind::Unsteady, AeroModelKind::QuasiSteady] {
+        let kind_name = format!("{kind:?}");
+        if !["trimmed", "manoeuvre"]
+            .iter()
+            .any(|s| wanted(&kind_name, s))
+        {
+            continue;
+        }
         let m = seed_model(1.0, kind);
         let tr = trim(&m, &TrimSettings::default()).expect("trim");
         for scenario in ["trimmed", "manoeuvre"] {
+            if !wanted(&kind_name, scenario) {
+                continue;
+            }
             let mut ac = FlexibleAircraft::new(m.clone(), FlightSettings::default());
             let mut s =
                 AircraftState::from_beam(ac.model(), free_flight_initial_state(&tr), &tr.inputs);

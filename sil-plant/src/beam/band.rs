@@ -19,6 +19,12 @@ pub struct BandMatrix {
     ld: usize,
     a: Vec<f64>,
     piv: Vec<usize>,
+    /// After factorisation: number of stored sub-diagonal entries of L in column k up to and
+    /// including its last non-zero (entries beyond are exact zeros).
+    l_len: Vec<usize>,
+    /// After factorisation: number of stored entries of U above the diagonal in column k from
+    /// its first non-zero (entries above are exact zeros).
+    u_len: Vec<usize>,
 }
 
 impl BandMatrix {
@@ -32,6 +38,8 @@ impl BandMatrix {
             ld,
             a: vec![0.0; ld * n],
             piv: vec![0; n],
+            l_len: vec![0; n],
+            u_len: vec![0; n],
         }
     }
     /// Dimension.
@@ -114,6 +122,17 @@ impl BandMatrix {
                 }
             }
         }
+        // Extents of the non-zero parts of the stored L and U columns: the triangular solves
+        // skip exact zeros (identical results, fewer operations; block sparsity and rare
+        // pivoting leave much of the band empty).
+        let (ld, d) = (self.ld, kl + ku);
+        for k in 0..n {
+            let col = &self.a[k * ld..(k + 1) * ld];
+            let m = kl.min(n - 1 - k);
+            self.l_len[k] = (1..=m).rev().find(|&i| col[d + i] != 0.0).unwrap_or(0);
+            let mu = d.min(k);
+            self.u_len[k] = (1..=mu).rev().find(|&i| col[d - i] != 0.0).unwrap_or(0);
+        }
         Ok(())
     }
     /// Solves A x = b in place after [`factorize`](Self::factorize).
@@ -122,14 +141,13 @@ impl BandMatrix {
     /// inner loops are plain slice operations.
     pub fn solve_in_place(&self, b: &mut [f64]) {
         let n = self.n;
-        let (kl, ku, ld) = (self.kl, self.ku, self.ld);
-        let d = kl + ku; // row offset of the diagonal inside a stored column
+        let (ld, d) = (self.ld, self.kl + self.ku); // d: row offset of the diagonal inside a stored column
         for k in 0..n {
             let p = self.piv[k];
             if p != k {
                 b.swap(k, p);
             }
-            let m = kl.min(n - 1 - k);
+            let m = self.l_len[k];
             if m > 0 {
                 let bk = b[k];
                 let col = &self.a[k * ld + d + 1..k * ld + d + 1 + m];
@@ -141,7 +159,7 @@ impl BandMatrix {
         for k in (0..n).rev() {
             let bk = b[k] / self.a[k * ld + d];
             b[k] = bk;
-            let m = d.min(k);
+            let m = self.u_len[k];
             if m > 0 {
                 // U(i, k) for i = k − m .. k − 1 sits at rows d − m .. d − 1 of column k.
                 let col = &self.a[k * ld + d - m..k * ld + d];
@@ -186,5 +204,75 @@ mod tests {
             .map(|(p, q)| (p - q).abs())
             .fold(0.0, f64::max);
         assert!(err < 1e-9, "err {err}");
+    }
+
+    #[test]
+    fn zero_skipping_solve_equals_dense_elimination() {
+        // Block-sparse band (empty corners inside the band, no pivoting needed) and a column
+        // that forces one row swap: the skipped entries are exact zeros, so the banded solve
+        // must agree with dense Gaussian elimination to round-off.
+        let n = 30;
+        let (kl, ku) = (4, 4);
+        let mut a = BandMatrix::new(n, kl, ku);
+        let mut dense = vec![vec![0.0; n]; n];
+        for i in 0..n {
+            for j in i.saturating_sub(kl)..=(i + ku).min(n - 1) {
+                let v = if i == j {
+                    if i == 11 {
+                        1e-6
+                    } else {
+                        4.0 + (i as f64).cos()
+                    }
+                } else if (i / 5 == j / 5) || (i + j) % 3 == 0 {
+                    ((i * 7 + j * 3) as f64).sin()
+                } else {
+                    0.0
+                };
+                if v != 0.0 {
+                    a.add(i, j, v);
+                    dense[i][j] = v;
+                }
+            }
+        }
+        let x: Vec<f64> = (0..n).map(|i| 1.0 + 0.1 * i as f64).collect();
+        let mut b = vec![0.0; n];
+        a.mul_vec(&x, &mut b);
+        let mut rhs = b.clone();
+        a.factorize().unwrap();
+        assert!(
+            a.l_len
+                .iter()
+                .zip(&a.u_len)
+                .any(|(l, u)| *l < kl || *u < kl + ku)
+        );
+        a.solve_in_place(&mut b);
+        // Dense elimination with partial pivoting.
+        for k in 0..n {
+            let p = (k..n)
+                .max_by(|&i, &j| dense[i][k].abs().total_cmp(&dense[j][k].abs()))
+                .unwrap();
+            dense.swap(k, p);
+            rhs.swap(k, p);
+            for i in k + 1..n {
+                let f = dense[i][k] / dense[k][k];
+                for j in k..n {
+                    dense[i][j] -= f * dense[k][j];
+                }
+                rhs[i] -= f * rhs[k];
+            }
+        }
+        for k in (0..n).rev() {
+            let s: f64 = (k + 1..n).map(|j| dense[k][j] * rhs[j]).sum();
+            rhs[k] = (rhs[k] - s) / dense[k][k];
+        }
+        for i in 0..n {
+            assert!((b[i] - x[i]).abs() < 1e-9, "{i}: {} vs {}", b[i], x[i]);
+            assert!(
+                (b[i] - rhs[i]).abs() < 1e-9,
+                "{i}: {} vs dense {}",
+                b[i],
+                rhs[i]
+            );
+        }
     }
 }

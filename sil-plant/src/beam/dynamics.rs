@@ -10,12 +10,19 @@
 //! Σ (h + r × p), so linear and angular momentum are conserved to round-off; the rule is
 //! second-order accurate and A-stable (energy is conserved to O(h²)).
 
-use super::model::BeamModel;
+use super::model::{BeamModel, Boundary, NodeMass};
 use super::physics::{self, BeamState, DistributedLoads, LocalProblem, NODE_DOF, NodeConfig};
 use super::so3;
 use super::statics::NewtonWorkspace;
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 use std::fmt;
+
+/// Extra Newton iterations (beyond those of the step that assembled the stored Jacobian) after
+/// which a reused Jacobian is replaced at the next step: about the cost of one element-local
+/// finite-difference Jacobian + LU in residual evaluations + solves (24-element seed wing:
+/// ≈ 5.7e6 instructions vs ≈ 1.7e5 per iteration). Rent-or-buy rule: the reuse never costs more
+/// than twice the better of "keep" and "refresh".
+const REFRESH_EXCESS_ITERATIONS: usize = 30;
 
 /// Settings of the time integrator.
 #[derive(Debug, Clone, PartialEq)]
@@ -32,8 +39,16 @@ pub struct DynamicSettings {
     /// kept and rebuilt only if the residual falls by less than 10x in an iteration.
     pub full_newton: bool,
     /// Keep the factorised Jacobian from one step to the next (same step size) until the
-    /// convergence test above asks for a new one (default true).
+    /// convergence test above asks for a new one, or until the steps since it was assembled have
+    /// needed about a Jacobian's cost of extra iterations (default true).
     pub reuse_jacobian_across_steps: bool,
+    /// Free-free beams: apply a Jacobian reused from an earlier step in the frame that has rotated
+    /// with the body since (reference: the node set by [`Integrator::set_frame_node`], else the
+    /// middle node). With Q = C_nowᵀ C_ref that node's frame rotation, J(now) ≈ T J(ref) Tᵀ
+    /// (inertial force/moment rows and velocity columns rotated by Q), exact for a rigid rotation
+    /// in a uniform field; the stale Jacobian of a rolling/pitching aircraft then keeps
+    /// contracting. Only the Newton path changes, not the converged step (default false).
+    pub rotate_reused_jacobian: bool,
     /// Start Newton from the previous step's increments (v¹ ≈ v⁰ + Δv_last, same for ω and the
     /// element forces) when the step size is unchanged, instead of from v¹ = v⁰ (default false).
     /// Only the starting point changes, not the converged step; a failed predicted start is
@@ -50,6 +65,7 @@ impl Default for DynamicSettings {
             gravity_factor: 1.0,
             full_newton: false,
             reuse_jacobian_across_steps: true,
+            rotate_reused_jacobian: false,
             extrapolate_guess: false,
         }
     }
@@ -87,6 +103,7 @@ pub struct StepProblem<'a> {
     f: &'a [Vector3<f64>],
     p0: &'a [Vector3<f64>],
     h0: &'a [Vector3<f64>],
+    masses: &'a [NodeMass],
     settings: &'a DynamicSettings,
 }
 
@@ -102,26 +119,32 @@ impl StepProblem<'_> {
 
 impl LocalProblem for StepProblem<'_> {
     fn node_config(&self, n: usize, du: &[f64; NODE_DOF]) -> NodeConfig {
+        self.node_configs(n, du).0
+    }
+    fn node_config_end(&self, n: usize, du: &[f64; NODE_DOF]) -> Option<NodeConfig> {
+        self.node_configs(n, du).1
+    }
+    /// Mid-step C̄ = exp(−h ω̄~/2) C⁰ and end C¹ = exp(−h ω̄~/2) C̄ (= exp(−h ω̄~) C⁰): one
+    /// exponential map per node.
+    fn node_configs(&self, n: usize, du: &[f64; NODE_DOF]) -> (NodeConfig, Option<NodeConfig>) {
         let (v1, w1) = self.new_velocities(n, du);
         let vb = (self.s0.v_i_m_s[n] + v1) * 0.5;
         let wb = (self.s0.omega_b_rad_s[n] + w1) * 0.5;
-        NodeConfig {
-            c_bi: so3::exp(&(-wb * (0.5 * self.h))) * self.s0.c_bi[n],
+        let half = so3::exp(&(-wb * (0.5 * self.h)));
+        let c_mid = half * self.s0.c_bi[n];
+        let mid = NodeConfig {
+            c_bi: c_mid,
             r_i: self.s0.r_i_m[n] + vb * (0.5 * self.h),
             v_i: vb,
             omega_b: wb,
-        }
-    }
-    fn node_config_end(&self, n: usize, du: &[f64; NODE_DOF]) -> Option<NodeConfig> {
-        let (v1, w1) = self.new_velocities(n, du);
-        let vb = (self.s0.v_i_m_s[n] + v1) * 0.5;
-        let wb = (self.s0.omega_b_rad_s[n] + w1) * 0.5;
-        Some(NodeConfig {
-            c_bi: so3::exp(&(-wb * self.h)) * self.s0.c_bi[n],
+        };
+        let end = NodeConfig {
+            c_bi: half * c_mid,
             r_i: self.s0.r_i_m[n] + vb * self.h,
             v_i: v1,
             omega_b: w1,
-        })
+        };
+        (mid, Some(end))
     }
     fn elem_force(&self, e: usize, df: &Vector3<f64>) -> Vector3<f64> {
         self.f[e] + df
@@ -131,18 +154,23 @@ impl LocalProblem for StepProblem<'_> {
         n: usize,
         du: &[f64; NODE_DOF],
         cfg: &NodeConfig,
+        end: Option<&NodeConfig>,
     ) -> (Vector3<f64>, Vector3<f64>) {
-        let (fe, me) = physics::node_external(
+        let nm = &self.masses[n];
+        let (fe, me) = physics::node_external_with_mass(
             self.model,
             n,
+            nm,
             cfg,
             self.settings.point_load_factor,
             self.settings.gravity_factor,
-            self.t_mid,
         );
         let (v1, w1) = self.new_velocities(n, du);
-        let c1 = so3::exp(&(-cfg.omega_b * self.h)) * self.s0.c_bi[n];
-        let (p1, h1) = physics::node_momenta(self.model, n, &c1, &v1, &w1, self.t_mid);
+        let c1 = match end {
+            Some(c) => c.c_bi,
+            None => so3::exp(&(-cfg.omega_b * self.h)) * self.s0.c_bi[n],
+        };
+        let (p1, h1) = physics::node_momenta_with_mass(nm, &c1, &v1, &w1);
         let pb = (self.p0[n] + p1) * 0.5;
         (
             fe - (p1 - self.p0[n]) / self.h,
@@ -185,12 +213,23 @@ pub struct Integrator {
     f: Vec<Vector3<f64>>,
     p0: Vec<Vector3<f64>>,
     h0: Vec<Vector3<f64>>,
+    /// Node masses at the mid-step time of the current step.
+    masses: Vec<NodeMass>,
     /// Newton iterations of the last step.
     pub last_iterations: usize,
     /// Jacobian evaluations (assembly + LU) of the last step.
     pub last_jacobians: usize,
     /// Step size the stored factorisation belongs to.
     jac_valid_h: Option<f64>,
+    /// Reference node of `rotate_reused_jacobian` (`None`: the middle node).
+    frame_node: Option<usize>,
+    /// Frame of `frame_node` at the start of the step whose iterate the factorisation was
+    /// assembled at.
+    jac_c_ref: Matrix3<f64>,
+    /// Newton iterations of the last step that assembled a Jacobian.
+    iters_after_refresh: Option<usize>,
+    /// Iterations spent beyond `iters_after_refresh` by the steps since (reuse policy).
+    excess_iterations: usize,
     /// Increments of the last converged step (predictor of `extrapolate_guess`).
     dv_last: Vec<Vector3<f64>>,
     dw_last: Vec<Vector3<f64>>,
@@ -211,14 +250,25 @@ impl Integrator {
             f: vec![Vector3::zeros(); model.n_elements()],
             p0: vec![Vector3::zeros(); nn],
             h0: vec![Vector3::zeros(); nn],
+            masses: (0..nn).map(|n| model.node_mass(n, 0.0)).collect(),
             last_iterations: 0,
             last_jacobians: 0,
             jac_valid_h: None,
+            frame_node: None,
+            jac_c_ref: Matrix3::identity(),
+            iters_after_refresh: None,
+            excess_iterations: 0,
             dv_last: vec![Vector3::zeros(); nn],
             dw_last: vec![Vector3::zeros(); nn],
             df_last: vec![Vector3::zeros(); model.n_elements()],
             last_h: None,
         }
+    }
+
+    /// Sets the node whose frame rotation [`DynamicSettings::rotate_reused_jacobian`] follows
+    /// (`None`: the middle node).
+    pub fn set_frame_node(&mut self, node: Option<usize>) {
+        self.frame_node = node;
     }
 
     /// Advances `state` by `h` seconds.
@@ -250,14 +300,18 @@ impl Integrator {
         predict: bool,
     ) -> Result<usize, StepError> {
         let t_mid = state.t_s + 0.5 * h;
+        let ref_node = self
+            .frame_node
+            .filter(|&r| r < model.n_nodes())
+            .unwrap_or(model.n_nodes() / 2);
+        let rotate = self.settings.rotate_reused_jacobian && model.boundary == Boundary::FreeFree;
         for n in 0..model.n_nodes() {
-            let (p, hh) = physics::node_momenta(
-                model,
-                n,
+            self.masses[n] = model.node_mass(n, t_mid);
+            let (p, hh) = physics::node_momenta_with_mass(
+                &self.masses[n],
                 &state.c_bi[n],
                 &state.v_i_m_s[n],
                 &state.omega_b_rad_s[n],
-                t_mid,
             );
             self.p0[n] = p;
             self.h0[n] = hh;
@@ -278,6 +332,10 @@ impl Integrator {
         let mut converged = false;
         let mut iters = 0;
         let mut have_jac = self.settings.reuse_jacobian_across_steps && self.jac_valid_h == Some(h);
+        if have_jac && self.excess_iterations >= REFRESH_EXCESS_ITERATIONS {
+            // The stored Jacobian has cost more extra iterations than a new one costs.
+            have_jac = false;
+        }
         self.last_jacobians = 0;
         let mut fresh = false;
         for it in 0..=self.settings.max_iterations {
@@ -292,6 +350,7 @@ impl Integrator {
                     f: &self.f,
                     p0: &self.p0,
                     h0: &self.h0,
+                    masses: &self.masses,
                     settings: &self.settings,
                 };
                 physics::assemble_residual(model, &p, loads, &mut self.ws.residual);
@@ -322,12 +381,22 @@ impl Integrator {
                     have_jac = true;
                     self.jac_valid_h = Some(h);
                     self.last_jacobians += 1;
+                    self.jac_c_ref = state.c_bi[ref_node];
                 }
             }
             for (s, r) in self.ws.step.iter_mut().zip(&self.ws.residual) {
                 *s = -r;
             }
-            self.ws.jac.solve_in_place(&mut self.ws.step);
+            if rotate {
+                // J(now) ≈ T_r J(ref) T_cᵀ for a rigid rotation Q = C_nowᵀ C_ref of the whole
+                // body: rows (node force, moment) and the velocity columns are inertial.
+                let q = state.c_bi[ref_node].transpose() * self.jac_c_ref;
+                rotate_node_blocks(&mut self.ws.step, model.n_nodes(), &q.transpose(), true);
+                self.ws.jac.solve_in_place(&mut self.ws.step);
+                rotate_node_blocks(&mut self.ws.step, model.n_nodes(), &q, false);
+            } else {
+                self.ws.jac.solve_in_place(&mut self.ws.step);
+            }
             for n in 0..model.n_nodes() {
                 let o = physics::node_offset(n);
                 let d = &self.ws.step[o..o + NODE_DOF];
@@ -360,6 +429,12 @@ impl Integrator {
         for e in 0..model.n_elements() {
             self.df_last[e] = self.f[e] - state.force_b_n[e];
         }
+        if self.last_jacobians > 0 {
+            self.iters_after_refresh = Some(iters);
+            self.excess_iterations = 0;
+        } else if let Some(m) = self.iters_after_refresh {
+            self.excess_iterations += iters.saturating_sub(m);
+        }
         state.force_b_n.copy_from_slice(&self.f);
         state.t_s += h;
         self.last_iterations = iters;
@@ -379,6 +454,9 @@ impl Integrator {
             self.w1[n] = state.omega_b_rad_s[n];
         }
         self.jac_valid_h = None;
+        for n in 0..model.n_nodes() {
+            self.masses[n] = model.node_mass(n, state.t_s);
+        }
         let t0 = std::time::Instant::now();
         let p = StepProblem {
             model,
@@ -390,11 +468,25 @@ impl Integrator {
             f: &state.force_b_n,
             p0: &self.p0,
             h0: &self.h0,
+            masses: &self.masses,
             settings: &self.settings,
         };
         physics::assemble_jacobian(model, &p, loads, &mut self.ws.jac);
         let _ = self.ws.jac.factorize();
         t0.elapsed().as_secs_f64()
+    }
+}
+
+/// Rotates the inertial 3-blocks of every node: both (force and moment rows) if `rows`, else the
+/// velocity unknowns only.
+fn rotate_node_blocks(x: &mut [f64], n_nodes: usize, q: &Matrix3<f64>, rows: bool) {
+    for n in 0..n_nodes {
+        let o = physics::node_offset(n);
+        let blocks: &[usize] = if rows { &[0, 3] } else { &[0] };
+        for &b in blocks {
+            let v = q * Vector3::new(x[o + b], x[o + b + 1], x[o + b + 2]);
+            x[o + b..o + b + 3].copy_from_slice(v.as_slice());
+        }
     }
 }
 

@@ -8,7 +8,7 @@
 //! so `C_{e+1} = exp(-K~ ds) Q C_e` holds exactly (Hodges 2003, C' = -K~C) and circles are exact.
 
 use super::band::BandMatrix;
-use super::model::{BeamModel, Boundary};
+use super::model::{BeamModel, Boundary, NodeMass};
 use super::so3::{self, skew};
 use nalgebra::{Matrix3, Vector3};
 
@@ -240,6 +240,37 @@ pub fn geometric_strain(
     a * u - Vector3::x()
 }
 
+/// Rate of the geometric force strain of element `e` (1/s, B components) for node
+/// configurations `a`, `b` moving with their velocities and angular velocities: the derivative of
+/// [`geometric_strain`] along the motion of node b relative to a frame moving rigidly with node a
+/// (the rate is invariant under rigid motion, so large rigid rotation rates cause no round-off).
+///
+/// With ξ = −C_b w_rel (w_rel = C_bᵀω_b − C_aᵀω_a inertial) the relative frame motion is
+/// Ċ_b C_sᵀ = ξ~ C_b C_sᵀ, so φ̇ = J_l⁻¹(φ) ξ = A(φ)ᵀ ξ (J_l the left Jacobian of SO(3),
+/// J_l⁻¹(φ) = A(−φ) = A(φ)ᵀ), and u̇ = C_s v_rel / ds with v_rel = v_b − v_a − ω_a,i × (r_b − r_a);
+/// then γ̇ = D φ̇ + A u̇ with D = ∂(A u)/∂φ ([`so3::inv_texp_neg_and_derivative`]).
+#[inline]
+pub fn geometric_strain_rate(
+    model: &BeamModel,
+    e: usize,
+    a: &NodeConfig,
+    b: &NodeConfig,
+) -> Vector3<f64> {
+    let el = &model.elements[e];
+    let ds = el.ds_m;
+    let c_start = el.kink * a.c_bi;
+    let phi = so3::log(&(b.c_bi * c_start.transpose()));
+    let dr = b.r_i - a.r_i;
+    let u = c_start * dr / ds;
+    let (am, dm) = so3::inv_texp_neg_and_derivative(&phi, &u);
+    let wa = a.c_bi.transpose() * a.omega_b;
+    let w_rel = b.c_bi.transpose() * b.omega_b - wa;
+    let v_rel = b.v_i - a.v_i - wa.cross(&dr);
+    let phi_dot = -(am.transpose() * (b.c_bi * w_rel));
+    let u_dot = c_start * v_rel / ds;
+    dm * phi_dot + am * u_dot
+}
+
 /// Evaluates element `e` between node configurations `a`, `b` with internal force `f_b`.
 ///
 /// Variational (Hellinger–Reissner) element, docs/theory/beam.md §4: with φ = log(C_b (Q C_a)^T)
@@ -271,31 +302,13 @@ pub fn element_eval(
     if let Some((a1, b1)) = end
         && sec.axial_shear_n.iter().any(|x| x.is_none())
     {
-        {
-            // Velocity-level (index-2) form of the rigid constraints at the step end:
-            // dγ_geom/dt = 0. γ_geom is invariant under rigid motion, so the rate is the
-            // derivative along the motion of node b relative to a frame moving rigidly with node
-            // a (central difference; no round-off from large rigid rotation rates).
-            let wa = a1.c_bi.transpose() * a1.omega_b;
-            let w_rel = b1.c_bi.transpose() * b1.omega_b - wa;
-            let v_rel = b1.v_i - a1.v_i - wa.cross(&(b1.r_i - a1.r_i));
-            let rate = w_rel.norm() + v_rel.norm() / ds;
-            let eps = 1e-5 / rate.max(1e-300);
-            let moved = |sgn: f64| NodeConfig {
-                c_bi: b1.c_bi * so3::exp(&(-w_rel * (sgn * eps))),
-                r_i: b1.r_i + v_rel * (sgn * eps),
-                ..*b1
-            };
-            let (bp, bm) = (moved(1.0), moved(-1.0));
-            let gp = element_geometry(model, e, &a1.c_bi, &bp.c_bi);
-            let gm = element_geometry(model, e, &a1.c_bi, &bm.c_bi);
-            let gdot = (geometric_strain(model, e, &gp, &a1.r_i, &bp.r_i)
-                - geometric_strain(model, e, &gm, &a1.r_i, &bm.r_i))
-                / (2.0 * eps);
-            for i in 0..3 {
-                if sec.axial_shear_n[i].is_none() {
-                    compat[i] = gdot[i];
-                }
+        // Velocity-level (index-2) form of the rigid constraints at the step end:
+        // dγ_geom/dt = 0, the exact rate along the motion of node b relative to a frame moving
+        // rigidly with node a (γ_geom is invariant under rigid motion).
+        let gdot = geometric_strain_rate(model, e, a1, b1);
+        for i in 0..3 {
+            if sec.axial_shear_n[i].is_none() {
+                compat[i] = gdot[i];
             }
         }
     }
@@ -348,6 +361,26 @@ pub fn node_external(
     gravity_factor: f64,
     t_s: f64,
 ) -> (Vector3<f64>, Vector3<f64>) {
+    node_external_with_mass(
+        model,
+        n,
+        &model.node_mass(n, t_s),
+        cfg,
+        load_factor,
+        gravity_factor,
+    )
+}
+
+/// [`node_external`] with the node mass `nm` already evaluated (the time integrator caches the
+/// node masses of a step).
+pub fn node_external_with_mass(
+    model: &BeamModel,
+    n: usize,
+    nm: &NodeMass,
+    cfg: &NodeConfig,
+    load_factor: f64,
+    gravity_factor: f64,
+) -> (Vector3<f64>, Vector3<f64>) {
     let mut f = Vector3::zeros();
     let mut m = Vector3::zeros();
     let ct = cfg.c_bi.transpose();
@@ -358,7 +391,6 @@ pub fn node_external(
         }
     }
     if model.gravity_i_m_s2 != Vector3::zeros() && gravity_factor != 0.0 {
-        let nm = model.node_mass(n, t_s);
         let g = model.gravity_i_m_s2 * gravity_factor;
         f += g * nm.m;
         m += (ct * nm.m_xi_b).cross(&g);
@@ -376,7 +408,17 @@ pub fn node_momenta(
     omega_b: &Vector3<f64>,
     t_s: f64,
 ) -> (Vector3<f64>, Vector3<f64>) {
-    let nm = model.node_mass(n, t_s);
+    node_momenta_with_mass(&model.node_mass(n, t_s), c_bi, v_i, omega_b)
+}
+
+/// [`node_momenta`] of a node with mass properties `nm`.
+#[inline]
+pub fn node_momenta_with_mass(
+    nm: &NodeMass,
+    c_bi: &Matrix3<f64>,
+    v_i: &Vector3<f64>,
+    omega_b: &Vector3<f64>,
+) -> (Vector3<f64>, Vector3<f64>) {
     let ct = c_bi.transpose();
     let mxi = ct * nm.m_xi_b;
     let w_i = ct * omega_b;
@@ -395,14 +437,22 @@ pub trait LocalProblem {
     fn node_config_end(&self, _n: usize, _du: &[f64; NODE_DOF]) -> Option<NodeConfig> {
         None
     }
+    /// Both configurations of node `n` ([`Self::node_config`], [`Self::node_config_end`]);
+    /// implementations may share work between them (the time step shares the exponential map).
+    fn node_configs(&self, n: usize, du: &[f64; NODE_DOF]) -> (NodeConfig, Option<NodeConfig>) {
+        (self.node_config(n, du), self.node_config_end(n, du))
+    }
     /// Element force (midpoint B) with perturbation `df`.
     fn elem_force(&self, e: usize, df: &Vector3<f64>) -> Vector3<f64>;
-    /// Node-local residual terms (external loads, inertia) in physical units: (force N, moment N m).
+    /// Node-local residual terms (external loads, inertia) in physical units: (force N, moment N m),
+    /// at the configuration `cfg` (and `end`, the end-of-step configuration if any) of node `n`
+    /// perturbed by `du`.
     fn node_local(
         &self,
         n: usize,
         du: &[f64; NODE_DOF],
         cfg: &NodeConfig,
+        end: Option<&NodeConfig>,
     ) -> (Vector3<f64>, Vector3<f64>);
     /// Residual of a constrained node (clamped root), dimensionless; `None` if the node is free.
     fn constrained(&self, n: usize, du: &[f64; NODE_DOF]) -> Option<[f64; NODE_DOF]>;
@@ -428,6 +478,9 @@ pub fn is_clamped(model: &BeamModel, n: usize) -> bool {
 }
 
 /// Assembles the (scaled, dimensionless) residual into `out` (length `n_unknowns`).
+///
+/// One sweep from the root: each node configuration is evaluated once and shared by its two
+/// elements and its node-local terms; node `n`'s rows are complete after element `n`.
 pub fn assemble_residual(
     model: &BeamModel,
     p: &dyn LocalProblem,
@@ -437,33 +490,55 @@ pub fn assemble_residual(
     out.iter_mut().for_each(|x| *x = 0.0);
     let (sf, sm) = scales(model);
     let t = p.time_s();
-    // Node configurations are shared by neighbouring elements: evaluate each once.
-    let mut a = p.node_config(0, &ZERO6);
-    let mut a1 = p.node_config_end(0, &ZERO6);
+    let (mut a, mut a1) = p.node_configs(0, &ZERO6);
     for e in 0..model.n_elements() {
-        let b = p.node_config(e + 1, &ZERO6);
-        let b1 = p.node_config_end(e + 1, &ZERO6);
+        let (b, b1) = p.node_configs(e + 1, &ZERO6);
         let end = a1.as_ref().zip(b1.as_ref());
         let f = p.elem_force(e, &Vector3::zeros());
         let o = element_eval(model, e, &a, &b, end, &f, loads, t);
         add_element_rows(model, e, &o, 1.0, sf, sm, out);
+        add_node_rows(model, p, loads, e, &a, a1.as_ref(), sf, sm, out);
         a = b;
         a1 = b1;
     }
-    for n in 0..model.n_nodes() {
-        let o = node_offset(n);
-        if let Some(c) = p.constrained(n, &ZERO6) {
-            out[o..o + NODE_DOF].copy_from_slice(&c);
-            continue;
-        }
-        let cfg = p.node_config(n, &ZERO6);
-        let (f, m) = p.node_local(n, &ZERO6, &cfg);
-        let (fl, ml) = loads.nodal_loads(model, n, &cfg, t);
-        let (f, m) = (f + fl, m + ml);
-        for i in 0..3 {
-            out[o + i] += f[i] * sf;
-            out[o + 3 + i] += m[i] * sm;
-        }
+    add_node_rows(
+        model,
+        p,
+        loads,
+        model.n_elements(),
+        &a,
+        a1.as_ref(),
+        sf,
+        sm,
+        out,
+    );
+}
+
+/// Adds node `n`'s local rows (or sets its constraint rows) at configurations `cfg`, `end`.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn add_node_rows(
+    model: &BeamModel,
+    p: &dyn LocalProblem,
+    loads: &dyn DistributedLoads,
+    n: usize,
+    cfg: &NodeConfig,
+    end: Option<&NodeConfig>,
+    sf: f64,
+    sm: f64,
+    out: &mut [f64],
+) {
+    let o = node_offset(n);
+    if let Some(c) = p.constrained(n, &ZERO6) {
+        out[o..o + NODE_DOF].copy_from_slice(&c);
+        return;
+    }
+    let (f, m) = p.node_local(n, &ZERO6, cfg, end);
+    let (fl, ml) = loads.nodal_loads(model, n, cfg, p.time_s());
+    let (f, m) = (f + fl, m + ml);
+    for i in 0..3 {
+        out[o + i] += f[i] * sf;
+        out[o + 3 + i] += m[i] * sm;
     }
 }
 
@@ -520,10 +595,8 @@ pub fn assemble_jacobian(
         let clamp_a = is_clamped(model, e);
         let (hn_a, hf) = p.fd_steps(e);
         let (hn_b, _) = p.fd_steps(e + 1);
-        let a0 = p.node_config(e, &ZERO6);
-        let b0 = p.node_config(e + 1, &ZERO6);
-        let a10 = p.node_config_end(e, &ZERO6);
-        let b10 = p.node_config_end(e + 1, &ZERO6);
+        let (a0, a10) = p.node_configs(e, &ZERO6);
+        let (b0, b10) = p.node_configs(e + 1, &ZERO6);
         let f0 = p.elem_force(e, &Vector3::zeros());
         for j in 0..15 {
             let mut rows = [[0.0; 15]; 2];
@@ -534,8 +607,7 @@ pub fn assemble_jacobian(
                     let mut du = ZERO6;
                     h = hn_a[j];
                     du[j] = sgn * h;
-                    a = p.node_config(e, &du);
-                    a1 = p.node_config_end(e, &du);
+                    (a, a1) = p.node_configs(e, &du);
                 } else if j < 9 {
                     let mut df = Vector3::zeros();
                     h = hf;
@@ -545,8 +617,7 @@ pub fn assemble_jacobian(
                     let mut du = ZERO6;
                     h = hn_b[j - 9];
                     du[j - 9] = sgn * h;
-                    b = p.node_config(e + 1, &du);
-                    b1 = p.node_config_end(e + 1, &du);
+                    (b, b1) = p.node_configs(e + 1, &du);
                 }
                 let end = a1.as_ref().zip(b1.as_ref());
                 let o = element_eval(model, e, &a, &b, end, &f, loads, t);
@@ -595,8 +666,8 @@ fn node_rows(
     if constrained {
         return p.constrained(n, du).unwrap_or(ZERO6);
     }
-    let cfg = p.node_config(n, du);
-    let (f, m) = p.node_local(n, du, &cfg);
+    let (cfg, end) = p.node_configs(n, du);
+    let (f, m) = p.node_local(n, du, &cfg, end.as_ref());
     let (fl, ml) = loads.nodal_loads(model, n, &cfg, p.time_s());
     let (f, m) = (f + fl, m + ml);
     [

@@ -109,6 +109,7 @@ impl LocalProblem for StaticProblem<'_> {
         n: usize,
         _du: &[f64; NODE_DOF],
         cfg: &NodeConfig,
+        _end: Option<&NodeConfig>,
     ) -> (Vector3<f64>, Vector3<f64>) {
         physics::node_external(self.model, n, cfg, self.load_factor, self.load_factor, 0.0)
     }

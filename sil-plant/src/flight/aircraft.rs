@@ -23,8 +23,9 @@ use std::fmt;
 pub struct FlightSettings {
     /// Beam integrator settings (Newton tolerance, Jacobian reuse). Default: the beam's, with
     /// the scaled-residual tolerance relaxed to 1e-9 (≈ 2e-6 N per node for the seed wing; the
-    /// trajectories agree with 1e-10 to 6 digits) and the extrapolated Newton start on (both
-    /// save Newton iterations, docs/theory/flight.md §8).
+    /// trajectories agree with 1e-10 to 6 digits), the extrapolated Newton start on and the
+    /// reused Jacobian rotated with the root node's frame (all save Newton iterations,
+    /// docs/theory/flight.md §8).
     pub dynamics: DynamicSettings,
     /// Divergence when a tip rises or falls more than this fraction of its arc length from the
     /// root, measured in the root frame along axis 3 (default 0.6).
@@ -44,6 +45,7 @@ impl Default for FlightSettings {
             dynamics: DynamicSettings {
                 tolerance: 1e-9,
                 extrapolate_guess: true,
+                rotate_reused_jacobian: true,
                 ..DynamicSettings::default()
             },
             max_tip_deflection_fraction: 0.6,
@@ -274,7 +276,8 @@ fn copy_beam_state(dst: &mut BeamState, src: &BeamState) {
 impl FlexibleAircraft {
     /// Allocates the workspaces for `model`.
     pub fn new(model: AircraftModel, settings: FlightSettings) -> Self {
-        let integrator = Integrator::new(&model.beam, settings.dynamics.clone());
+        let mut integrator = Integrator::new(&model.beam, settings.dynamics.clone());
+        integrator.set_frame_node(Some(model.root_node));
         let start = BeamState::undeformed(&model.beam);
         let inflow_next = vec![0.0; model.beam.n_elements() * model.inflow_per_strip()];
         let mid =

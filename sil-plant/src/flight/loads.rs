@@ -328,32 +328,23 @@ impl FrozenInflowStep {
         let inflow = wing.inflow();
         let a = inflow.a_matrix().as_slice();
         let c = inflow.c_vector().as_slice();
-        let zeros = [0.0; MAX_INFLOW_STATES];
         for e in 0..model.beam.n_elements() {
             let s = &wing.strips()[e].section;
             let (_, vt_0) =
                 w34_and_speed(s, &memory.air_velocity_b_m_s[e], &memory.omega_b_rad_s[e]);
             let hs2 = 0.5 * h_s * vt_0 / s.semichord_m;
             let r = e * n..(e + 1) * n;
-            let mut out = CondensedInflow {
-                end_m_s: [0.0; MAX_INFLOW_STATES],
-                mid_m_s: [0.0; MAX_INFLOW_STATES],
-                n,
-            };
             let l0 = &memory.inflow_m_s[r.clone()];
-            // p: zero forcing; g: unit forcing from zero inflow.
+            // p (zero forcing) and g (unit forcing from zero inflow) share one elimination.
             if n <= 8 {
-                condense_into::<8>(n, a, c, l0, hs2, 0.0, &mut out);
+                let (p, g) = prepare_pair::<8>(n, a, c, l0, hs2);
+                self.homogeneous_m_s[r.clone()].copy_from_slice(&p[..n]);
+                self.forcing_gain[r].copy_from_slice(&g[..n]);
             } else {
-                condense_into::<MAX_INFLOW_STATES>(n, a, c, l0, hs2, 0.0, &mut out);
+                let (p, g) = prepare_pair::<MAX_INFLOW_STATES>(n, a, c, l0, hs2);
+                self.homogeneous_m_s[r.clone()].copy_from_slice(&p[..n]);
+                self.forcing_gain[r].copy_from_slice(&g[..n]);
             }
-            self.homogeneous_m_s[r.clone()].copy_from_slice(&out.end_m_s[..n]);
-            if n <= 8 {
-                condense_into::<8>(n, a, c, &zeros[..n], hs2, 1.0, &mut out);
-            } else {
-                condense_into::<MAX_INFLOW_STATES>(n, a, c, &zeros[..n], hs2, 1.0, &mut out);
-            }
-            self.forcing_gain[r].copy_from_slice(&out.end_m_s[..n]);
         }
     }
 }
@@ -561,6 +552,80 @@ fn condense_into<const M: usize>(
     for i in 0..n {
         out.end_m_s[i] = rhs[i];
         out.mid_m_s[i] = 0.5 * (rhs[i] + l0[i]);
+    }
+}
+
+/// The two solves of [`FrozenInflowStep::prepare`] with one elimination of `M = A + hs2 I`:
+/// p = M⁻¹ (A − hs2 I) λ⁻ and g = M⁻¹ c (the same operations on each right-hand side as
+/// [`condense_into`] with forcing 0 and with λ⁻ = 0, forcing 1).
+fn prepare_pair<const M: usize>(
+    n: usize,
+    a: &[f64],
+    c: &[f64],
+    l0: &[f64],
+    hs2: f64,
+) -> ([f64; M], [f64; M]) {
+    let mut m = [[0.0f64; M]; M];
+    let mut rp = [0.0f64; M];
+    let mut rg = [0.0f64; M];
+    for i in 0..n {
+        rp[i] = c[i] * 0.0 - hs2 * l0[i];
+        rg[i] = c[i];
+    }
+    for j in 0..n {
+        let col = &a[j * n..(j + 1) * n];
+        let lj = l0[j];
+        for i in 0..n {
+            m[i][j] = col[i];
+            rp[i] += col[i] * lj;
+        }
+    }
+    for i in 0..n {
+        m[i][i] += hs2;
+    }
+    solve_dense_pair(&mut m, &mut rp, &mut rg, n);
+    (rp, rg)
+}
+
+/// [`solve_dense`] for two right-hand sides at once (same pivots and operations on each).
+fn solve_dense_pair<const M: usize>(
+    m: &mut [[f64; M]; M],
+    r1: &mut [f64; M],
+    r2: &mut [f64; M],
+    n: usize,
+) {
+    for k in 0..n {
+        let mut p = k;
+        for i in k + 1..n {
+            if m[i][k].abs() > m[p][k].abs() {
+                p = i;
+            }
+        }
+        if p != k {
+            m.swap(p, k);
+            r1.swap(p, k);
+            r2.swap(p, k);
+        }
+        let piv = m[k][k];
+        for i in k + 1..n {
+            let f = m[i][k] / piv;
+            if f != 0.0 {
+                for j in k..n {
+                    m[i][j] -= f * m[k][j];
+                }
+                r1[i] -= f * r1[k];
+                r2[i] -= f * r2[k];
+            }
+        }
+    }
+    for k in (0..n).rev() {
+        let (mut s1, mut s2) = (r1[k], r2[k]);
+        for j in k + 1..n {
+            s1 -= m[k][j] * r1[j];
+            s2 -= m[k][j] * r2[j];
+        }
+        r1[k] = s1 / m[k][k];
+        r2[k] = s2 / m[k][k];
     }
 }
 
