@@ -366,7 +366,7 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
                     self.aircraft = ac;
                     let mut inputs = NdiInputs::from_estimates(out, &g);
                     inputs.omega_ma_rad_s = omega_filtered_ma;
-                    let n = self.ndi.update(&self.aircraft, &inputs);
+                    let n = self.ndi.update_with_dt(&self.aircraft, &inputs, dt_s);
                     self.last_ndi = n;
                     if n.flags.contains(NdiFlags::NEWTON_NOT_CONVERGED) {
                         extra_flags |= command_flags::NEWTON_NOT_CONVERGED;

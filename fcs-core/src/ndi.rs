@@ -15,7 +15,12 @@
 //! 3. **Euler-rate demands** (Eqs. 21-23): φ̇ = K_θ(φ_c − φ), θ̇ = K_θ(θ_c − θ),
 //!    ψ̇ = −K_θ wrap(χ + ψ) (wrapped to (−π, π] so that a growing heading never winds up), turned
 //!    into Ω_Mc by Eq. 18 at the current attitude.
-//! 4. **Rate loop** (Eq. 24): Ω̇^d = K_Ω (Ω_Mc − Ω_M).
+//! 4. **Rate loop** (Eq. 24): Ω̇^d = K_Ω (Ω_Mc − Ω_M) + K_I ∫(Ω_Mc − Ω_M) dt. The integral term is
+//!    this project's addition (K_I = 0 is the paper's law, [`NdiConfig::k_omega_integral_per_s2`]):
+//!    with proportional loops only, any steady moment error of the onboard model (the flexible
+//!    plant is not the model) leaves a steady rate error, hence a steady attitude error that the
+//!    guidance then pays for as a steady cross-track offset. The integral is bounded and frozen
+//!    while a control is clamped (anti-windup); see `docs/theory/controller.md`.
 //! 5. **Moment inversion** (Eq. 15): I Ω̇^d + İ Ω + Ω × (I Ω) = M(T_c, ΔT, δe, δa) at the current
 //!    motion. The model's moment is exactly affine in (ΔT, δe, δa) ([`crate::model::control_jacobian`]),
 //!    so one 3×3 linear solve inverts it exactly; a numerically singular matrix keeps the previous
@@ -45,6 +50,13 @@ pub struct NdiConfig<T: Real> {
     pub k_omega_rad_s: T,
     /// Attitude-loop gain K_θ (1/s), Eqs. 21-23. Seed: 0.1.
     pub k_theta_rad_s: T,
+    /// Integral gain K_I of the rate loop (1/s²), ≥ 0 (0: the paper's Eq. 24). Seed: 0.1
+    /// (closed rate loop s² + K_Ω s + K_I: poles −0.89 and −0.11 1/s, the slow one nearly
+    /// cancelled by the zero at −K_I/K_Ω = −0.1).
+    pub k_omega_integral_per_s2: T,
+    /// Bound of each component of the integrated rate error (rad). Seed: 0.5 (K_I × 0.5 =
+    /// 0.05 rad/s² of authority, ≈ 15 N m in pitch on the seed wing).
+    pub omega_integral_limit_rad: T,
     /// Commanded airspeed V_c (m/s). Seed: 12.19.
     pub velocity_command_m_s: T,
     /// Newton iteration cap of the force inversion (≤ 64). Default 8.
@@ -71,6 +83,8 @@ impl<T: Real> NdiConfig<T> {
         Self {
             k_omega_rad_s: T::one(),
             k_theta_rad_s: T::cast_f64(0.1),
+            k_omega_integral_per_s2: T::cast_f64(0.1),
+            omega_integral_limit_rad: T::cast_f64(0.5),
             velocity_command_m_s: T::cast_f64(12.19),
             max_newton_iterations: 8,
             newton_relative_tolerance: T::cast_f64(1.0e-8),
@@ -90,6 +104,8 @@ impl<T: Real> NdiConfig<T> {
         let all = [
             self.k_omega_rad_s,
             self.k_theta_rad_s,
+            self.k_omega_integral_per_s2,
+            self.omega_integral_limit_rad,
             self.velocity_command_m_s,
             self.newton_relative_tolerance,
             self.theta_limit_rad,
@@ -102,6 +118,8 @@ impl<T: Real> NdiConfig<T> {
         all.iter().all(|x| x.is_finite_real())
             && self.k_omega_rad_s > z
             && self.k_theta_rad_s > z
+            && self.k_omega_integral_per_s2 >= z
+            && self.omega_integral_limit_rad > z
             && self.velocity_command_m_s > z
             && self.newton_relative_tolerance >= z
             && self.theta_limit_rad > z
@@ -266,6 +284,9 @@ pub struct NdiOutput<T: Real> {
     pub omega_c_ma_rad_s: Vector3<T>,
     /// Demanded angular acceleration Ω̇^d, MA (rad/s²), Eq. 24.
     pub omega_dot_d_ma_rad_s2: Vector3<T>,
+    /// Integrated rate error ∫(Ω_Mc − Ω_M) dt after this step, MA (rad) (zero without
+    /// integration).
+    pub omega_error_integral_ma_rad: Vector3<T>,
     /// Required moment about the cg, MA (N m), left side of Eq. 15.
     pub moment_required_ma_n_m: Vector3<T>,
     /// Commands (T, ΔT, δe, δa).
@@ -484,6 +505,27 @@ pub fn omega_dot_demand<T: Real>(
     (omega_c_ma_rad_s - omega_ma_rad_s) * cfg.k_omega_rad_s
 }
 
+/// The rate-error integral advanced by `dt_s` (≤ 0 or non-finite: unchanged), each component
+/// bounded by [`NdiConfig::omega_integral_limit_rad`]; non-finite results fall back to
+/// `integral_ma_rad`.
+pub fn integrate_rate_error<T: Real>(
+    cfg: &NdiConfig<T>,
+    integral_ma_rad: &Vector3<T>,
+    rate_error_ma_rad_s: &Vector3<T>,
+    dt_s: T,
+) -> Vector3<T> {
+    if !(dt_s.is_finite_real() && dt_s > T::zero()) {
+        return *integral_ma_rad;
+    }
+    let lim = cfg.omega_integral_limit_rad;
+    let next = (integral_ma_rad + rate_error_ma_rad_s * dt_s).map(|x| x.max(-lim).min(lim));
+    if next.iter().all(|x| x.is_finite_real()) {
+        next
+    } else {
+        *integral_ma_rad
+    }
+}
+
 /// Step 5, Eq. 15: solve M(T, ΔT, δe, δa) = I Ω̇^d + İ Ω + Ω × I Ω for (ΔT, δe, δa) at the
 /// current `motion` with the common thrust `thrust_n`, by one exact 3×3 linear solve (the model
 /// is affine in these controls). Singular matrix (relative determinant below 1e3 ε): `previous`
@@ -569,7 +611,7 @@ fn clamp_strict<T: Real>(x: T, limit: T, hit: &mut bool) -> T {
 }
 
 /// Steps 3-5 for a given commanded attitude and thrust (the "inner loops"): Euler-rate demands,
-/// Ω_Mc (Eq. 18), Ω̇^d (Eq. 24) and the moment inversion (Eq. 15).
+/// Ω_Mc (Eq. 18), Ω̇^d (Eq. 24, proportional only) and the moment inversion (Eq. 15).
 pub fn attitude_loops<T: Real, const NS: usize>(
     ac: &RigidAircraft<T, NS>,
     cfg: &NdiConfig<T>,
@@ -579,10 +621,50 @@ pub fn attitude_loops<T: Real, const NS: usize>(
     thrust_n: T,
     previous: &Controls<T>,
 ) -> NdiOutput<T> {
+    let none = RateIntegral {
+        integral_ma_rad: Vector3::zeros(),
+        dt_s: T::zero(),
+    };
+    attitude_loops_integrating(
+        ac,
+        cfg,
+        inputs,
+        (theta_c_rad, phi_c_rad, thrust_n),
+        previous,
+        &none,
+    )
+}
+
+/// The rate-loop integral carried between steps and the time since the previous step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RateIntegral<T: Real> {
+    /// ∫(Ω_Mc − Ω_M) dt so far, MA (rad).
+    pub integral_ma_rad: Vector3<T>,
+    /// Time since the previous step (s); 0 does not integrate.
+    pub dt_s: T,
+}
+
+/// [`attitude_loops`] with the rate-loop integral of Eq. 24 (module docs, step 4): the integral
+/// advances by (Ω_Mc − Ω_M) dt and enters Ω̇^d with K_I; while the moment inversion clamps a
+/// control (or is singular) the integral is held at its previous value (anti-windup).
+/// `commands` = (θ_c rad, φ_c rad, T N).
+pub fn attitude_loops_integrating<T: Real, const NS: usize>(
+    ac: &RigidAircraft<T, NS>,
+    cfg: &NdiConfig<T>,
+    inputs: &NdiInputs<T>,
+    commands: (T, T, T),
+    previous: &Controls<T>,
+    integral: &RateIntegral<T>,
+) -> NdiOutput<T> {
+    let (theta_c_rad, phi_c_rad, thrust_n) = commands;
     let e = &inputs.euler;
     let rates = euler_rate_demands(cfg, e, inputs.chi_rad, theta_c_rad, phi_c_rad);
     let omega_c = omega_from_euler_rates(e, &rates);
-    let omega_dot_d = omega_dot_demand(cfg, &omega_c, &inputs.omega_ma_rad_s);
+    let rate_error = omega_c - inputs.omega_ma_rad_s;
+    let next_integral =
+        integrate_rate_error(cfg, &integral.integral_ma_rad, &rate_error, integral.dt_s);
+    let omega_dot_d = omega_dot_demand(cfg, &omega_c, &inputs.omega_ma_rad_s)
+        + next_integral * cfg.k_omega_integral_per_s2;
     let motion = Motion {
         velocity_ma_m_s: inputs.velocity_ma_m_s,
         omega_ma_rad_s: inputs.omega_ma_rad_s,
@@ -593,12 +675,19 @@ pub fn attitude_loops<T: Real, const NS: usize>(
     if e.theta_rad.cos().abs() < T::cast_f64(GIMBAL_LOCK_COS) {
         flags.insert(NdiFlags::GIMBAL_LOCK);
     }
+    let wound_up =
+        flags.contains(NdiFlags::CONTROL_LIMITED) || flags.contains(NdiFlags::MOMENT_SINGULAR);
     NdiOutput {
         theta_c_rad,
         phi_c_rad,
         euler_rate_demand: rates,
         omega_c_ma_rad_s: omega_c,
         omega_dot_d_ma_rad_s2: omega_dot_d,
+        omega_error_integral_ma_rad: if wound_up {
+            integral.integral_ma_rad
+        } else {
+            next_integral
+        },
         moment_required_ma_n_m: mi.moment_required_ma_n_m,
         controls: mi.controls,
         newton_iterations: 0,
@@ -651,26 +740,48 @@ pub fn ndi_step<T: Real, const NS: usize>(
     inputs: &NdiInputs<T>,
     memory: &NdiMemory<T>,
 ) -> NdiOutput<T> {
+    ndi_step_integrating(ac, cfg, inputs, memory, &RateIntegral::default())
+}
+
+/// [`ndi_step`] with the rate-loop integral (step 4): `integral` carries ∫(Ω_Mc − Ω_M) dt from
+/// the previous step and the time since it; the output holds the advanced integral (the
+/// previous one when holding).
+pub fn ndi_step_integrating<T: Real, const NS: usize>(
+    ac: &RigidAircraft<T, NS>,
+    cfg: &NdiConfig<T>,
+    inputs: &NdiInputs<T>,
+    memory: &NdiMemory<T>,
+    integral: &RateIntegral<T>,
+) -> NdiOutput<T> {
+    let held = |flags| {
+        let mut h = hold(memory, flags);
+        h.omega_error_integral_ma_rad = integral.integral_ma_rad;
+        h
+    };
     if !cfg.is_valid() || !inputs.is_finite() {
-        return hold(memory, NdiFlags::INVALID_INPUT);
+        return held(NdiFlags::INVALID_INPUT);
     }
     let fi = force_inversion(ac, cfg, inputs, memory);
-    let mut out = attitude_loops(
+    let mut out = attitude_loops_integrating(
         ac,
         cfg,
         inputs,
-        fi.theta_c_rad,
-        fi.phi_c_rad,
-        fi.thrust_n,
+        (fi.theta_c_rad, fi.phi_c_rad, fi.thrust_n),
         &memory.controls,
+        integral,
     );
     out.newton_iterations = fi.iterations;
     out.newton_residual_n = fi.residual_n;
     out.flags.insert(fi.flags);
-    if !output_is_finite(&out) {
+    if !output_is_finite(&out)
+        || !out
+            .omega_error_integral_ma_rad
+            .iter()
+            .all(|x| x.is_finite_real())
+    {
         let mut f = out.flags;
         f.insert(NdiFlags::INVALID_INPUT);
-        return hold(memory, f);
+        return held(f);
     }
     out
 }
@@ -682,22 +793,44 @@ pub struct NdiController<T: Real> {
     pub config: NdiConfig<T>,
     /// Previous commands.
     pub memory: NdiMemory<T>,
+    /// Rate-loop integral ∫(Ω_Mc − Ω_M) dt, MA (rad).
+    pub omega_error_integral_ma_rad: Vector3<T>,
 }
 
 impl<T: Real> NdiController<T> {
     /// New controller starting from `memory` (e.g. [`NdiMemory::from_trim`]).
     pub fn new(config: NdiConfig<T>, memory: NdiMemory<T>) -> Self {
-        Self { config, memory }
+        Self {
+            config,
+            memory,
+            omega_error_integral_ma_rad: Vector3::zeros(),
+        }
     }
 
-    /// One step ([`ndi_step`]); the memory is updated with the new commands.
+    /// One step ([`ndi_step`], no integration); the memory is updated with the new commands.
     pub fn update<const NS: usize>(
         &mut self,
         ac: &RigidAircraft<T, NS>,
         inputs: &NdiInputs<T>,
     ) -> NdiOutput<T> {
-        let out = ndi_step(ac, &self.config, inputs, &self.memory);
+        self.update_with_dt(ac, inputs, T::zero())
+    }
+
+    /// One step with the rate-loop integral advanced by `dt_s` since the previous step
+    /// ([`ndi_step_integrating`]).
+    pub fn update_with_dt<const NS: usize>(
+        &mut self,
+        ac: &RigidAircraft<T, NS>,
+        inputs: &NdiInputs<T>,
+        dt_s: T,
+    ) -> NdiOutput<T> {
+        let integral = RateIntegral {
+            integral_ma_rad: self.omega_error_integral_ma_rad,
+            dt_s,
+        };
+        let out = ndi_step_integrating(ac, &self.config, inputs, &self.memory, &integral);
         self.memory = out.memory();
+        self.omega_error_integral_ma_rad = out.omega_error_integral_ma_rad;
         out
     }
 }

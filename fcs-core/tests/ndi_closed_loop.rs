@@ -15,8 +15,8 @@ use fcs_core::kinematics::Euler312;
 use fcs_core::model::seed::seed_aircraft;
 use fcs_core::model::{Controls, RigidAircraft, RigidBodyState, rigid_body_rates};
 use fcs_core::ndi::{
-    NdiConfig, NdiController, NdiFlags, NdiInputs, NdiMemory, TrimSolution, attitude_loops,
-    trim_level_flight,
+    NdiConfig, NdiController, NdiFlags, NdiInputs, NdiMemory, RateIntegral, TrimSolution,
+    attitude_loops, attitude_loops_integrating, trim_level_flight,
 };
 use nalgebra::{Vector2, Vector3};
 
@@ -453,4 +453,58 @@ fn payload_drop_transient_returns_to_commanded_altitude() {
     assert!(p50 > j50 + 0.2 && p25 > j25 + 0.1 && p50 > 1.5 * p25);
     // Returns to the commanded altitude.
     assert!(e50 < 0.05 * p50 && e25 < 0.05 * p25);
+}
+
+/// Attitude hold (θ_c = the plant's trim pitch, φ_c = 0, T at trim) with a model error: the
+/// plant's section Cm0 is 2e-5 above the controller model's (a steady pitching-moment error
+/// of 0.8 N m). Returns |θ − θ_c| and |φ| after 300 s with rate-loop integral gain `k_i`
+/// (1/s²).
+fn attitude_hold_with_model_error(k_i: f64) -> (f64, f64) {
+    let mut plant = seed_aircraft::<f64, NS>(45.35, 0.0).unwrap();
+    for strip in plant.strips.iter_mut() {
+        strip.aero.cm0 += 2e-5;
+    }
+    let model = seed_aircraft::<f64, NS>(45.35, 0.0).unwrap();
+    let tr = trim_level_flight(&plant, V, 20);
+    let cfg = NdiConfig::<f64> {
+        k_omega_integral_per_s2: k_i,
+        ..NdiConfig::seed()
+    };
+    let mut s = trimmed_state(&tr);
+    let mut prev = memory::<f64>(&tr).controls;
+    let mut integral = Vector3::zeros();
+    for _ in 0..(300.0 / DT) as usize {
+        let inp = inputs::<f64>(&s, 0.0, 0.0, chi_of(&s));
+        let out = attitude_loops_integrating(
+            &model,
+            &cfg,
+            &inp,
+            (tr.theta_rad, 0.0, tr.controls.thrust_n),
+            &prev,
+            &RateIntegral {
+                integral_ma_rad: integral,
+                dt_s: DT,
+            },
+        );
+        prev = out.controls;
+        integral = out.omega_error_integral_ma_rad;
+        s = rk4(&plant, &s, &controls_f64(&out.controls), DT);
+    }
+    (
+        (s.euler.theta_rad - tr.theta_rad).abs(),
+        s.euler.phi_rad.abs(),
+    )
+}
+
+#[test]
+fn rate_loop_integral_removes_the_steady_attitude_error_of_a_model_error() {
+    let (p_only, _) = attitude_hold_with_model_error(0.0);
+    let (pi, phi) = attitude_hold_with_model_error(0.1);
+    eprintln!("steady pitch error: P-only {p_only:.3e} rad, with integral {pi:.3e} rad");
+    assert!(
+        p_only > 1e-3,
+        "the model error should leave a pitch offset: {p_only}"
+    );
+    assert!(pi < 1e-2 * p_only, "integral action: {pi} vs {p_only}");
+    assert!(phi < 1e-9, "symmetric case stays wings level: {phi}");
 }

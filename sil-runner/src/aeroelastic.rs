@@ -281,7 +281,9 @@ impl Plant for FlexiblePlant {
             euler_mi_rad: [psi, theta, phi],
             cg_velocity_i_m_s: o.cg_velocity_i_m_s.into(),
             cg_velocity_ma_m_s: v_ma.into(),
-            omega_ma_rad_s: o.root_omega_r_rad_s.into(),
+            // The plant defines the mean axes' rate (Tisserand, J⁻¹H) but no mean-axis
+            // orientation: root-frame components, beside the root-frame Euler angles.
+            omega_ma_rad_s: (o.root_c_ri * o.mean_omega_i_rad_s).into(),
             airspeed_m_s: air.norm(),
             alpha_rad: o.root_air_data.1,
             mass_kg: o.mass_kg,

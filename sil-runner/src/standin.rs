@@ -229,13 +229,15 @@ pub struct Truth {
     pub cg_position_i_m: [f64; 3],
     /// Root (reference-line centre) position, inertial (m).
     pub root_position_i_m: [f64; 3],
-    /// 3-1-2 Euler angles of the mean axes (ψ, θ, φ) (rad).
+    /// 3-1-2 Euler angles of the mean axes (ψ, θ, φ) (rad). The flexible aeroelastic plant
+    /// reports its root frame's (it defines no mean-axis orientation).
     pub euler_mi_rad: [f64; 3],
     /// cg velocity, inertial (m/s).
     pub cg_velocity_i_m_s: [f64; 3],
     /// cg velocity, MA components (m/s).
     pub cg_velocity_ma_m_s: [f64; 3],
-    /// Angular velocity Ω_M, MA components (rad/s).
+    /// Angular velocity Ω_M, MA components (rad/s). The flexible aeroelastic plant reports the
+    /// Tisserand mean-axis rate J_cg⁻¹ H_cg (paper Eq. 13) in root-frame components.
     pub omega_ma_rad_s: [f64; 3],
     /// Airspeed of the cg (m/s).
     pub airspeed_m_s: f64,
