@@ -307,16 +307,19 @@ fn f32_onboard_model_balances_at_the_plant_trim() {
     assert!(f.norm() < 3.0, "f32 force residual {f} N");
 }
 
-/// Closed-loop steady state of the seed NDI (K_Ω = 1, K_θ = 0.1 rad/s, V_c = 12.19 m/s) flying
-/// the frozen trimmed shape `da` (the SIL "deformed" plant) in level flight, wings level, with an
+/// Closed-loop steady state of the NDI (K_Ω = 1, K_θ = 0.1 rad/s, V_c = 12.19 m/s) flying the
+/// frozen trimmed shape `da` (the SIL "deformed" plant) in level flight, wings level, with an
 /// extra pitch-moment bias `bias_n_m` added to the onboard model. Unknowns x = (V, α_root, T,
 /// δ, θ_c, γ_c), equations: plant F2, F3, M1 = 0; force inversion F2, F3 = 0 at
-/// (V_c, γ_c, θ_c); moment inversion M1(actual state) = I₁₁ K_Ω K_θ (θ_c − θ_MA). Newton.
+/// (V_c, γ_c, θ_c); and the pitch loop: without rate integral (the paper's Eq. 24) the moment
+/// inversion M1(actual state) = I₁₁ K_Ω K_θ (θ_c − θ_MA); with it (`integral`, any K_I > 0) the
+/// integrator absorbs any moment error and the steady state has θ_MA = θ_c. Newton.
 fn steady_state(
     da: &DeformedAircraft,
     ac: &RigidAircraft<f64, NSTRIP>,
     c_rm: &Matrix3<f64>,
     bias_n_m: f64,
+    integral: bool,
 ) -> [f64; 6] {
     let mp = da.mass_properties(0.0);
     let i11 = ac.inertia_cg_ma_kg_m2.m11;
@@ -362,7 +365,11 @@ fn steady_state(
             m_cg.x / w,
             lf.force_ma_n.y / w,
             lf.force_ma_n.z / w,
-            (lm.moment_ma_n_m.x + bias_n_m - m_req) / w,
+            if integral {
+                theta_c - theta_ma
+            } else {
+                (lm.moment_ma_n_m.x + bias_n_m - m_req) / w
+            },
         ])
     };
     let mut x = [SPEED_M_S, 0.051, 32.5, 0.1065, 0.0524, 0.0];
@@ -394,14 +401,14 @@ fn closed_loop_steady_state_holds_the_commanded_speed_and_altitude() {
     let da = DeformedAircraft::from_trim(&m, &t);
     // Measured: 12.1849 m/s, altitude +0.024 m (the SIL deformed run: 12.185 m/s, +0.015 m
     // at 600 s). Before the strip-centre fix: 12.0618 m/s, +0.60 m (SIL: 12.06, +0.59).
-    let x = steady_state(&da, &ac, &out.c_rm, 0.0);
+    let x = steady_state(&da, &ac, &out.c_rm, 0.0, false);
     let dh = -x[5] * LH_M;
     assert!((x[0] - SPEED_M_S).abs() < 0.02, "speed {}", x[0]);
     assert!(dh.abs() < 0.05, "altitude offset {dh} m");
     // The mechanism: the old model's pitch-moment error (strip placement: 0.174 N m more
     // nose-down than the plant) reproduces the SIL's offset; the sensitivity is about 3.4 m and
     // 0.7 m/s per N m.
-    let old = steady_state(&da, &ac, &out.c_rm, -0.174);
+    let old = steady_state(&da, &ac, &out.c_rm, -0.174, false);
     let dh_old = -old[5] * LH_M;
     assert!((old[0] - 12.06).abs() < 0.01, "speed {}", old[0]);
     assert!((dh_old - 0.59).abs() < 0.03, "altitude offset {dh_old} m");
@@ -410,4 +417,21 @@ fn closed_loop_steady_state_holds_the_commanded_speed_and_altitude() {
     let theta_err = |x: &[f64; 6]| x[1] + log_so3(&out.c_rm).x - x[4];
     let predicted = 0.174 / (ac.inertia_cg_ma_kg_m2.m11 * 0.1);
     assert!(((theta_err(&old) - theta_err(&x)) / predicted - 1.0).abs() < 0.05);
+    // With the rate-loop integral (seed K_I = 0.1 1/s², this project's addition) a moment error
+    // no longer moves the steady state; what is left is the force (lift-law) residual.
+    let xi = steady_state(&da, &ac, &out.c_rm, 0.0, true);
+    let xi_old = steady_state(&da, &ac, &out.c_rm, -0.174, true);
+    for (a, b) in xi.iter().zip(xi_old.iter()) {
+        assert!((a - b).abs() < 1e-9, "{xi:?} vs {xi_old:?}");
+    }
+    println!(
+        "steady state: P-only {:.4} m/s {:+.4} m; P+I {:.4} m/s {:+.4} m; old bias P-only {:.4} m/s {:+.4} m",
+        x[0],
+        dh,
+        xi[0],
+        -xi[5] * LH_M,
+        old[0],
+        dh_old
+    );
+    assert!((xi[0] - SPEED_M_S).abs() < 0.01 && (xi[5] * LH_M).abs() < 0.05);
 }
