@@ -88,7 +88,7 @@ enum Command {
         #[arg(long)]
         no_plots: bool,
         /// Plant: the stand-in rigid model or the aeroelastic wing (default: the scenario's
-        /// `plant`, itself `standin` by default).
+        /// `plant`, itself `aeroelastic` by default).
         #[arg(long, value_enum)]
         plant: Option<CliPlant>,
         /// TEST ONLY: inject a fault, KIND=SEQ[:MS] (repeatable): drop-frame, duplicate-frame,

@@ -47,7 +47,7 @@ pub enum PlantKind {
 
 /// The plant flown when neither the scenario (`plant`) nor the command line (`--plant`) nor a
 /// campaign names one. The one place the default lives (docs/scenarios.md).
-pub const DEFAULT_PLANT: PlantKind = PlantKind::Standin;
+pub const DEFAULT_PLANT: PlantKind = PlantKind::Aeroelastic;
 
 impl Default for PlantKind {
     fn default() -> Self {
