@@ -6,8 +6,9 @@
 //! its actuator models where it has them), produces the [`SensorFrame`] of the current instant,
 //! a truth sample for the recorder (never sent to the flight software), applies payload events,
 //! offers a failsafe command, and reports divergence with its cause (the loop adds the time).
-//! Implemented for the stand-in rigid plant ([`crate::standin::StandinPlant`]); the aeroelastic
-//! `sil_plant::flight` aircraft will get an adapter here when it lands.
+//! Implemented for the aeroelastic plants ([`crate::aeroelastic::FlexiblePlant`],
+//! [`crate::aeroelastic::DeformedPlant`], the default) and the stand-in rigid plant
+//! ([`crate::standin::StandinPlant`]).
 
 use crate::standin::{PLANT_NAME, StandinPlant};
 use hal::{ActuatorCommand, SensorFrame};
