@@ -521,6 +521,18 @@ impl<T: Real> Allocator<T> {
         &self.config
     }
 
+    /// Replace the trim (common thrust per engine N, symmetric flap rad) flown in Standby and
+    /// used as the fallback of non-finite demands; an invalid trim is refused and the old one
+    /// kept. The history (rate limits) is kept.
+    pub fn set_trim(&mut self, thrust_n: T, elevator_rad: T) -> Result<(), AllocationConfigError> {
+        let mut c = self.config;
+        c.trim_thrust_n = thrust_n;
+        c.trim_elevator_rad = elevator_rad;
+        c.validate()?;
+        self.config = c;
+        Ok(())
+    }
+
     /// Forget the history: the next command is not rate-limited and non-finite demand
     /// components fall back to trim.
     pub fn reset(&mut self) {

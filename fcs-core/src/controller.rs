@@ -121,6 +121,7 @@ pub struct Controller<
     last_guidance: Option<GuidanceOutput<T>>,
     last_ndi: NdiOutput<T>,
     rate_filter: LowPass3<T>,
+    standby_retrimmed: bool,
 }
 
 /// Physical ranges accepted in a mission upload.
@@ -188,6 +189,7 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
             last_guidance: None,
             last_ndi: NdiOutput::default(),
             rate_filter,
+            standby_retrimmed: false,
         };
         c.upload_mission(mission)?;
         // Onboard model of the undeformed shape, at rest, for the initial trim.
@@ -338,6 +340,12 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
                 .rate_filter
                 .update(&self.estimator.mean_axis.out.omega_ma_ma_rad_s, dt_s);
 
+            if assessment.mode == ControllerMode::Standby
+                && !self.standby_retrimmed
+                && !ma_status.non_finite_input
+            {
+                self.retrim_on_measured_shape();
+            }
             if assessment.mode == ControllerMode::Normal && !ma_status.non_finite_input {
                 let out = &self.estimator.mean_axis.out;
                 let [_, _, origin_z_m] = self.config.gnss_origin_i_m;
@@ -388,6 +396,43 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
             command: out.command,
             telemetry: self.telemetry(frame, &out.command, report.unhealthy_channels),
         }
+    }
+
+    /// Standby: re-solve the level-flight trim on the measured (reconstructed) shape, once, and
+    /// fly it instead of the undeformed shape's trim from [`Self::init`]. A heavily bent wing
+    /// trims at a different flap (seed wing, 181.4 kg: 0.0895 rad against 0.102 rad for the
+    /// undeformed shape), and Standby lasts `recovery_frames` frames (2.5 s at 20 Hz): flying
+    /// the undeformed trim pitched the heavy flexible wing down by 0.05 rad and cost 2.4 m of
+    /// altitude before Normal. Not converged or invalid: the previous trim is kept (and retried
+    /// on the next Standby frame).
+    fn retrim_on_measured_shape(&mut self) {
+        let Ok(ac) = RigidAircraft::from_node_shape(
+            &self.estimator.shape.shape,
+            &self.config.geometry.node_arc_length_m,
+            &self.config.engine_nodes,
+            &self.config.section,
+            &self.estimator.mean_axis.out,
+            self.config.air_density_kg_m3,
+            self.config.gravity_m_s2,
+        ) else {
+            return;
+        };
+        let trim = crate::ndi::trim_level_flight(&ac, T::cast_f32(self.mission.speed_cmd_m_s), 32);
+        if !trim.converged {
+            return;
+        }
+        if self
+            .supervisor
+            .set_trim(trim.controls.thrust_n, trim.controls.elevator_rad)
+            .is_err()
+        {
+            return;
+        }
+        self.aircraft = ac;
+        self.ndi.memory = NdiMemory::from_trim(&trim);
+        self.last_ndi.controls = trim.controls;
+        self.last_ndi.theta_c_rad = trim.theta_rad;
+        self.standby_retrimmed = true;
     }
 
     fn telemetry(&self, frame: &SensorFrame, cmd: &ActuatorCommand, unhealthy: u32) -> Telemetry {

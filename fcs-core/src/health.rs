@@ -1121,6 +1121,16 @@ impl<T: Real> Supervisor<T> {
         &self.allocator
     }
 
+    /// Replace the trim flown in Standby ([`Allocator::set_trim`]); the mode machine and the
+    /// monitor are untouched.
+    pub fn set_trim(
+        &mut self,
+        thrust_n: T,
+        elevator_rad: T,
+    ) -> Result<(), crate::allocation::AllocationConfigError> {
+        self.allocator.set_trim(thrust_n, elevator_rad)
+    }
+
     /// Check a frame and advance the mode machine. `engaged`: a mission is active.
     pub fn assess(
         &mut self,

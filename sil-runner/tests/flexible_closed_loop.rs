@@ -100,3 +100,45 @@ fn rate_filter_removes_the_aliased_elastic_oscillation() {
         raw.max_abs_aileron_rad
     );
 }
+
+#[test]
+fn standby_flies_the_trim_of_the_measured_shape() {
+    // Heavy payload: the wing bends 7.7 m at the tips and trims at a flap 0.0895 rad against
+    // 0.102 rad for the undeformed shape the controller starts from. Standby (2.5 s) re-trims on
+    // the reconstructed shape; flying the undeformed trim instead pitched the wing down by
+    // 0.05 rad and cost 2.4 m before the climb began.
+    std::env::set_current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("..")).unwrap();
+    let s = Scenario::load(Path::new("scenarios/climb-heavy.toml")).unwrap();
+    let mission = s.mission_upload(1);
+    let cfg = seed_config::<f64>(s.payload_kg).unwrap();
+    let mut ctl = SeedController::<f64>::init(cfg, &mission).unwrap();
+    let period_ns = (1e9 / s.control_rate_hz).round() as u64;
+    let mut plant = FlexiblePlant::trimmed(
+        Path::new(&s.vehicle),
+        s.payload_kg,
+        s.initial.speed_m_s,
+        s.initial.position_i_m,
+        s.initial_heading_rad(),
+        period_ns,
+        4,
+        &s.sensors,
+    )
+    .unwrap();
+    let plant_flap_rad = plant.trim_result().flap_rad;
+    let z0 = plant.truth().cg_position_i_m[2];
+    let mut lowest_m: f64 = 0.0;
+    let mut standby_flap_rad = f64::NAN;
+    for _ in 0..(10.0 * s.control_rate_hz).round() as usize {
+        let out = ctl.step(&plant.sensor_frame());
+        if out.command.mode == hal::ControllerMode::Standby {
+            standby_flap_rad = f64::from(out.command.flap_left_rad);
+        }
+        plant.advance(&out.command).unwrap();
+        lowest_m = lowest_m.min(plant.truth().cg_position_i_m[2] - z0);
+    }
+    assert!(
+        (standby_flap_rad - plant_flap_rad).abs() < 2e-3,
+        "standby flap {standby_flap_rad} vs plant trim {plant_flap_rad}"
+    );
+    assert!(lowest_m > -0.05, "sank {lowest_m} m before climbing");
+}
