@@ -24,7 +24,7 @@ use crate::mean_axis::{
 };
 use crate::model::{ENGINE_COUNT, ModelError, RigidAircraft, SectionProperties};
 use crate::ndi::{NdiConfig, NdiController, NdiFlags, NdiInputs, NdiMemory, NdiOutput};
-use crate::shape::{GeometryError, ShapeEstimator, WingGeometry, stations_from_hal};
+use crate::shape::{GeometryError, NodeShape, ShapeEstimator, WingGeometry, stations_from_hal};
 use hal::messages::command_flags;
 use hal::{ActuatorCommand, ControllerMode, MAX_WAYPOINTS, MissionUpload, SensorFrame, Telemetry};
 use nalgebra::Vector3;
@@ -201,16 +201,9 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
             &[Vector3::zeros(); NN],
             &root,
         );
-        c.aircraft = RigidAircraft::from_node_shape(
-            &c.estimator.shape.undeformed,
-            &c.config.geometry.node_arc_length_m,
-            &c.config.engine_nodes,
-            &c.config.section,
-            &c.estimator.mean_axis.out,
-            c.config.air_density_kg_m3,
-            c.config.gravity_m_s2,
-        )
-        .map_err(ConfigError::Model)?;
+        c.aircraft = c
+            .onboard_model(&c.estimator.shape.undeformed)
+            .map_err(ConfigError::Model)?;
         let trim =
             crate::ndi::trim_level_flight(&c.aircraft, T::cast_f32(mission.speed_cmd_m_s), 32);
         if !trim.converged {
@@ -361,15 +354,7 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
                     extra_flags |= command_flags::NO_REFERENCE_POINT;
                 }
                 if !g.status.is_error()
-                    && let Ok(ac) = RigidAircraft::from_node_shape(
-                        &self.estimator.shape.shape,
-                        &self.config.geometry.node_arc_length_m,
-                        &self.config.engine_nodes,
-                        &self.config.section,
-                        out,
-                        self.config.air_density_kg_m3,
-                        self.config.gravity_m_s2,
-                    )
+                    && let Ok(ac) = self.onboard_model(&self.estimator.shape.shape)
                 {
                     self.aircraft = ac;
                     let mut inputs = NdiInputs::from_estimates(out, &g);
@@ -398,6 +383,22 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
         }
     }
 
+    /// The onboard rigid model (paper §III.C.2) of `shape` with the current mean-axis outputs.
+    fn onboard_model(
+        &self,
+        shape: &NodeShape<T, NN>,
+    ) -> Result<RigidAircraft<T, NSTRIP>, ModelError> {
+        RigidAircraft::from_node_shape(
+            shape,
+            &self.config.geometry.node_arc_length_m,
+            &self.config.engine_nodes,
+            &self.config.section,
+            &self.estimator.mean_axis.out,
+            self.config.air_density_kg_m3,
+            self.config.gravity_m_s2,
+        )
+    }
+
     /// Standby: re-solve the level-flight trim on the measured (reconstructed) shape, once, and
     /// fly it instead of the undeformed shape's trim from [`Self::init`]. A heavily bent wing
     /// trims at a different flap (seed wing, 181.4 kg: 0.0895 rad against 0.102 rad for the
@@ -406,15 +407,7 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
     /// altitude before Normal. Not converged or invalid: the previous trim is kept (and retried
     /// on the next Standby frame).
     fn retrim_on_measured_shape(&mut self) {
-        let Ok(ac) = RigidAircraft::from_node_shape(
-            &self.estimator.shape.shape,
-            &self.config.geometry.node_arc_length_m,
-            &self.config.engine_nodes,
-            &self.config.section,
-            &self.estimator.mean_axis.out,
-            self.config.air_density_kg_m3,
-            self.config.gravity_m_s2,
-        ) else {
+        let Ok(ac) = self.onboard_model(&self.estimator.shape.shape) else {
             return;
         };
         let trim = crate::ndi::trim_level_flight(&ac, T::cast_f32(self.mission.speed_cmd_m_s), 32);

@@ -29,26 +29,10 @@ fn cpu_time_s() -> Option<f64> {
     Some((ut + st) / 100.0)
 }
 
-/// Inputs of the "manoeuvre" history at time `t` (s) around the trim inputs.
+/// Inputs of the "manoeuvre" history at time `t` (s) around the trim inputs: aileron pulse
+/// 4–5 s, differential-thrust step at 3 s.
 fn manoeuvre(trim: &ControlInputs, t: f64) -> ControlInputs {
-    let mut u = *trim;
-    let d = 2.0_f64.to_radians();
-    let de = if t < 1.0 {
-        d
-    } else if t < 2.0 {
-        -d
-    } else {
-        0.0
-    };
-    let da = if (4.0..5.0).contains(&t) { d } else { 0.0 };
-    u.flaps.left_rad += de - da;
-    u.flaps.right_rad += de + da;
-    if t >= 3.0 {
-        for (k, th) in u.thrust_n.iter_mut().enumerate() {
-            *th += (k as f64 - 2.0) * 5.0;
-        }
-    }
-    u
+    flap_thrust_manoeuvre(trim, t, 4.0, 5.0, 3.0)
 }
 
 fn main() {

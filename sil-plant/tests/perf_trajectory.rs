@@ -26,26 +26,10 @@ const H: f64 = 0.01;
 const STEPS: usize = 300;
 const SAMPLE_EVERY: usize = 50;
 
-/// Inputs at time `t` (s) around the trim inputs.
+/// Inputs at time `t` (s) around the trim inputs: the bench's history compressed into 3 s
+/// (aileron pulse 2.5–3 s, differential-thrust step at 2 s).
 fn manoeuvre(trim: &ControlInputs, t: f64) -> ControlInputs {
-    let mut u = *trim;
-    let d = 2.0_f64.to_radians();
-    let de = if t < 1.0 {
-        d
-    } else if t < 2.0 {
-        -d
-    } else {
-        0.0
-    };
-    let da = if (2.5..3.0).contains(&t) { d } else { 0.0 };
-    u.flaps.left_rad += de - da;
-    u.flaps.right_rad += de + da;
-    if t >= 2.0 {
-        for (k, th) in u.thrust_n.iter_mut().enumerate() {
-            *th += (k as f64 - 2.0) * 5.0;
-        }
-    }
-    u
+    flap_thrust_manoeuvre(trim, t, 2.5, 3.0, 2.0)
 }
 
 /// Samples [left tip, right tip, root x, y, z] (m) every `SAMPLE_EVERY` steps, and the mean

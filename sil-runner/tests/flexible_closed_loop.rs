@@ -24,15 +24,16 @@ struct Flight {
     climb_m: f64,
 }
 
-fn fly(rate_filter_time_constant_s: f64) -> Flight {
+/// The shipped `scenario` with its controller (rate-filter time constant `tau_s`) and the
+/// flexible plant trimmed for it, 4 plant steps per control period.
+fn setup(scenario: &str, tau_s: f64) -> (Scenario, SeedController<f64>, FlexiblePlant) {
     std::env::set_current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("..")).unwrap();
-    let s = Scenario::load(Path::new("scenarios/climb-light.toml")).unwrap();
-    let mission = s.mission_upload(1);
+    let s = Scenario::load(Path::new(scenario)).unwrap();
     let mut cfg = seed_config::<f64>(s.payload_kg).unwrap();
-    cfg.rate_filter_time_constant_s = rate_filter_time_constant_s;
-    let mut ctl = SeedController::<f64>::init(cfg, &mission).unwrap();
+    cfg.rate_filter_time_constant_s = tau_s;
+    let ctl = SeedController::<f64>::init(cfg, &s.mission_upload(1)).unwrap();
     let period_ns = (1e9 / s.control_rate_hz).round() as u64;
-    let mut plant = FlexiblePlant::trimmed(
+    let plant = FlexiblePlant::trimmed(
         Path::new(&s.vehicle),
         s.payload_kg,
         s.initial.speed_m_s,
@@ -43,6 +44,11 @@ fn fly(rate_filter_time_constant_s: f64) -> Flight {
         &s.sensors,
     )
     .unwrap();
+    (s, ctl, plant)
+}
+
+fn fly(rate_filter_time_constant_s: f64) -> Flight {
+    let (s, mut ctl, mut plant) = setup("scenarios/climb-light.toml", rate_filter_time_constant_s);
     let z0 = plant.truth().cg_position_i_m[2];
     let mut f = Flight {
         max_abs_delta_thrust_n: 0.0,
@@ -107,23 +113,10 @@ fn standby_flies_the_trim_of_the_measured_shape() {
     // 0.102 rad for the undeformed shape the controller starts from. Standby (2.5 s) re-trims on
     // the reconstructed shape; flying the undeformed trim instead pitched the wing down by
     // 0.05 rad and cost 2.4 m before the climb began.
-    std::env::set_current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("..")).unwrap();
-    let s = Scenario::load(Path::new("scenarios/climb-heavy.toml")).unwrap();
-    let mission = s.mission_upload(1);
-    let cfg = seed_config::<f64>(s.payload_kg).unwrap();
-    let mut ctl = SeedController::<f64>::init(cfg, &mission).unwrap();
-    let period_ns = (1e9 / s.control_rate_hz).round() as u64;
-    let mut plant = FlexiblePlant::trimmed(
-        Path::new(&s.vehicle),
-        s.payload_kg,
-        s.initial.speed_m_s,
-        s.initial.position_i_m,
-        s.initial_heading_rad(),
-        period_ns,
-        4,
-        &s.sensors,
-    )
-    .unwrap();
+    let seed_tau_s = seed_config::<f64>(181.4)
+        .unwrap()
+        .rate_filter_time_constant_s;
+    let (s, mut ctl, mut plant) = setup("scenarios/climb-heavy.toml", seed_tau_s);
     let plant_flap_rad = plant.trim_result().flap_rad;
     let z0 = plant.truth().cg_position_i_m[2];
     let mut lowest_m: f64 = 0.0;

@@ -594,45 +594,24 @@ fn solve_dense_pair<const M: usize>(
     r2: &mut [f64; M],
     n: usize,
 ) {
-    for k in 0..n {
-        let mut p = k;
-        for i in k + 1..n {
-            if m[i][k].abs() > m[p][k].abs() {
-                p = i;
-            }
-        }
-        if p != k {
-            m.swap(p, k);
-            r1.swap(p, k);
-            r2.swap(p, k);
-        }
-        let piv = m[k][k];
-        for i in k + 1..n {
-            let f = m[i][k] / piv;
-            if f != 0.0 {
-                for j in k..n {
-                    m[i][j] -= f * m[k][j];
-                }
-                r1[i] -= f * r1[k];
-                r2[i] -= f * r2[k];
-            }
-        }
-    }
-    for k in (0..n).rev() {
-        let (mut s1, mut s2) = (r1[k], r2[k]);
-        for j in k + 1..n {
-            s1 -= m[k][j] * r1[j];
-            s2 -= m[k][j] * r2[j];
-        }
-        r1[k] = s1 / m[k][k];
-        r2[k] = s2 / m[k][k];
-    }
+    eliminate(m, [r1, r2], n);
 }
 
 /// Gaussian elimination with partial pivoting of the leading `n x n` block, in place; the
 /// solution overwrites `rhs`. `A + hσ/2 I` is well conditioned for the Peters A (its
 /// eigenvalues have positive real parts), so no singularity check beyond a zero pivot.
 pub(crate) fn solve_dense<const M: usize>(m: &mut [[f64; M]; M], rhs: &mut [f64; M], n: usize) {
+    eliminate(m, [rhs], n);
+}
+
+/// The elimination behind [`solve_dense`]: one factorisation of `m`, applied to each of the `K`
+/// right-hand sides with the same operations (so each solution is bitwise the one a single
+/// solve gives).
+fn eliminate<const M: usize, const K: usize>(
+    m: &mut [[f64; M]; M],
+    mut rhs: [&mut [f64; M]; K],
+    n: usize,
+) {
     for k in 0..n {
         let mut p = k;
         for i in k + 1..n {
@@ -642,7 +621,9 @@ pub(crate) fn solve_dense<const M: usize>(m: &mut [[f64; M]; M], rhs: &mut [f64;
         }
         if p != k {
             m.swap(p, k);
-            rhs.swap(p, k);
+            for r in rhs.iter_mut() {
+                r.swap(p, k);
+            }
         }
         let piv = m[k][k];
         for i in k + 1..n {
@@ -651,15 +632,19 @@ pub(crate) fn solve_dense<const M: usize>(m: &mut [[f64; M]; M], rhs: &mut [f64;
                 for j in k..n {
                     m[i][j] -= f * m[k][j];
                 }
-                rhs[i] -= f * rhs[k];
+                for r in rhs.iter_mut() {
+                    r[i] -= f * r[k];
+                }
             }
         }
     }
     for k in (0..n).rev() {
-        let mut s = rhs[k];
-        for j in k + 1..n {
-            s -= m[k][j] * rhs[j];
+        for r in rhs.iter_mut() {
+            let mut s = r[k];
+            for j in k + 1..n {
+                s -= m[k][j] * r[j];
+            }
+            r[k] = s / m[k][k];
         }
-        rhs[k] = s / m[k][k];
     }
 }

@@ -172,3 +172,37 @@ pub fn tunnel_wing(
     let wing = WingAero::new(strips, 6, kind, air);
     AircraftModel::from_parts(beam, wing, Vec::new(), Vec::new(), 0, None)
 }
+
+/// A controller-like input history around `trim` at time `t` (s): a ±2° symmetric flap doublet
+/// over 0–1–2 s, a 2° aileron pulse over `aileron_from_s` ≤ t < `aileron_to_s`, and from
+/// `thrust_step_s` on a differential-thrust step of 5 N per engine station ((k − 2) × 5 N).
+pub fn flap_thrust_manoeuvre(
+    trim: &ControlInputs,
+    t: f64,
+    aileron_from_s: f64,
+    aileron_to_s: f64,
+    thrust_step_s: f64,
+) -> ControlInputs {
+    let mut u = *trim;
+    let d = 2.0_f64.to_radians();
+    let de = if t < 1.0 {
+        d
+    } else if t < 2.0 {
+        -d
+    } else {
+        0.0
+    };
+    let da = if (aileron_from_s..aileron_to_s).contains(&t) {
+        d
+    } else {
+        0.0
+    };
+    u.flaps.left_rad += de - da;
+    u.flaps.right_rad += de + da;
+    if t >= thrust_step_s {
+        for (k, th) in u.thrust_n.iter_mut().enumerate() {
+            *th += (k as f64 - 2.0) * 5.0;
+        }
+    }
+    u
+}
