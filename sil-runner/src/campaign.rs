@@ -155,8 +155,14 @@ pub struct Expect {
     pub transient_larger_than: Option<String>,
     /// `deadline_misses` ≤ this (realtime timing runs: 0).
     pub deadline_misses_at_most: Option<u64>,
-    /// `controller_step_us.p99` ≤ this (µs; the wall-time budget, 50).
+    /// `controller_step_us.p99` ≤ this (µs; the realtime budget, 1 % of the control period:
+    /// 500 at 20 Hz, docs/timing.md).
     pub controller_p99_within_us: Option<f64>,
+    /// Why this project's result may differ from the expectation (e.g. the paper's outcome that
+    /// our wing does not reproduce, and where that is explained). No check of its own: it is
+    /// printed with the checks, in `outcomes.md` and on the console, when a check fails, and it
+    /// is the `note` column of `outcomes.csv`.
+    pub note: Option<String>,
 }
 
 /// Settings that apply to every run unless the run sets them.
@@ -1130,6 +1136,8 @@ pub struct Row {
     pub reason: String,
     /// The checks of the run's expectation (empty: none given).
     pub checks: Vec<CheckResult>,
+    /// The expectation's `note` (why the result may differ), if any.
+    pub note: Option<String>,
     /// The run failed unexpectedly (no summary, or an abnormal outcome that was not expected).
     pub failed: bool,
     /// How the process ended.
@@ -1288,6 +1296,7 @@ pub fn evaluate(results: &[RunResult]) -> Vec<Row> {
                 outcome,
                 reason,
                 checks: Vec::new(),
+                note: r.job.expect.note.clone(),
                 failed: false,
                 exit: r.exit.clone(),
                 plant: match s.and_then(|s| s.get("plant")).and_then(Value::as_str) {
@@ -1444,7 +1453,7 @@ pub fn evaluate(results: &[RunResult]) -> Vec<Row> {
 // Tables
 // ---------------------------------------------------------------------------------------------
 
-const COLUMNS: [&str; 20] = [
+const COLUMNS: [&str; 21] = [
     "name",
     "plant",
     "mode",
@@ -1465,9 +1474,10 @@ const COLUMNS: [&str; 20] = [
     "checks",
     "exit",
     "dir",
+    "note",
 ];
 
-fn cells(r: &Row) -> [String; 20] {
+fn cells(r: &Row) -> [String; 21] {
     let expected = r
         .checks
         .iter()
@@ -1508,6 +1518,7 @@ fn cells(r: &Row) -> [String; 20] {
         checks,
         r.exit.clone(),
         r.dir.display().to_string(),
+        r.note.clone().unwrap_or_default(),
     ]
 }
 
@@ -1579,6 +1590,9 @@ pub fn table_markdown(title: &str, rows: &[Row]) -> String {
                 c.expected,
                 c.measured
             );
+        }
+        if let Some(note) = r.note.as_ref().filter(|_| r.matches() == "no") {
+            let _ = writeln!(out, "  - note: {}", note.replace('|', "\\|"));
         }
     }
     out
@@ -1683,6 +1697,8 @@ pub fn run_campaign(args: &CampaignArgs) -> ExitCode {
             r.matches(),
             if r.failed {
                 format!("FAILED: {}", r.reason)
+            } else if let Some(note) = r.note.as_ref().filter(|_| r.matches() == "no") {
+                format!("{} — note: {note}", bad.join("; "))
             } else {
                 bad.join("; ")
             }

@@ -231,7 +231,7 @@ fn a_hung_run_is_killed_and_a_mismatch_is_exit_3() {
         format!(
             "title = \"mismatch\"\n[defaults]\nend_time_s = 5.0\nplots = false\n[[run]]\n\
              scenario = \"{}\"\nexpect = {{ outcome = \"saturated\", \
-             final_altitude_error_within_m = 0.3 }}\n",
+             final_altitude_error_within_m = 0.3, note = \"a climb does not saturate\" }}\n",
             scen.join("climb-light.toml").display()
         ),
     )
@@ -256,6 +256,14 @@ fn a_hung_run_is_killed_and_a_mismatch_is_exit_3() {
     assert!(
         at.starts_with(&format!("{measured:.3} m (MISMATCH)")),
         "{checks}"
+    ); // The expectation's note travels with the mismatch: table column, report and console.
+    assert_eq!(rows[0][col(&h, "note")], "a climb does not saturate");
+    let md = std::fs::read_to_string(out.join("outcomes.md")).unwrap();
+    assert!(md.contains("  - note: a climb does not saturate"), "{md}");
+    let console = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        console.contains("— note: a climb does not saturate"),
+        "{console}"
     );
 }
 
@@ -541,11 +549,13 @@ fn paper_aeroelastic_campaign_is_the_paper_campaign_on_the_aeroelastic_plant() {
             "aeroelastic-flexible"
         };
         assert_eq!(a.plant_configured, want, "{n}");
-        // Everything but the plant is the paper campaign's: the same runs, the same
-        // expectations (the paper's outcomes), full length.
+        // Everything but the plant (and the notes) is the paper campaign's: the same runs, the
+        // same expectations (the paper's outcomes), full length.
         let mut same = a.clone();
         same.plant = p.plant;
         same.plant_configured = p.plant_configured.clone();
+        // The notes explain plant-specific differences from the paper; they check nothing.
+        same.expect.note = p.expect.note.clone();
         assert_eq!(&same, p, "{n}");
     }
 }
