@@ -559,3 +559,28 @@ fn paper_aeroelastic_campaign_is_the_paper_campaign_on_the_aeroelastic_plant() {
         assert_eq!(&same, p, "{n}");
     }
 }
+
+#[test]
+fn check_names_each_scenarios_plant_mode_and_length() {
+    let scen = repo().join("scenarios");
+    let o = Command::new(env!("CARGO_BIN_EXE_sil-runner"))
+        .current_dir(repo())
+        .arg("check")
+        .arg(scen.join("climb-light.toml"))
+        .arg(scen.join("climb-light-deformed.toml"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{o:?}");
+    let text = String::from_utf8_lossy(&o.stdout);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 2, "{text}");
+    // The default plant is the aeroelastic one; `structure = "deformed"` flies its frozen shape.
+    assert!(
+        lines[0].ends_with("(plant aeroelastic-flexible, mode lockstep, 600 s)"),
+        "{text}"
+    );
+    assert!(
+        lines[1].ends_with("(plant aeroelastic-deformed, mode lockstep, 600 s)"),
+        "{text}"
+    );
+}
