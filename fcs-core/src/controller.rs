@@ -18,11 +18,15 @@ use crate::Real;
 use crate::allocation::ControlDemand;
 use crate::filter::LowPass3;
 use crate::guidance::{GuidanceConfig, GuidanceOutput, L1Guidance, Path, PathError};
-use crate::health::{Supervisor, SupervisorConfig};
+use crate::health::{Channel, Supervisor, SupervisorConfig};
+use crate::kinematics::dcm_from_euler_312;
+use crate::mass::{MassEstimator, MassEstimatorConfig, mass_from_specific_force};
 use crate::mean_axis::{
     FlexibleStateEstimator, MassModel, MassModelError, RootMotion, RotaryInertia,
 };
-use crate::model::{ENGINE_COUNT, ModelError, RigidAircraft, SectionProperties};
+use crate::model::{
+    ENGINE_COUNT, ModelError, Motion, RigidAircraft, SectionProperties, forces_and_moments,
+};
 use crate::ndi::{NdiConfig, NdiController, NdiFlags, NdiInputs, NdiMemory, NdiOutput};
 use crate::shape::{GeometryError, NodeShape, ShapeEstimator, WingGeometry, stations_from_hal};
 use hal::messages::command_flags;
@@ -54,6 +58,10 @@ pub struct ControllerConfig<T: Real, const NS: usize, const NN: usize, const NM:
     /// Time constant of the structural-mode low-pass on the mean-axis angular velocity fed to
     /// the inversion (s; 0 = unfiltered, the paper's literal form; [`crate::filter`]). Seed 0.2.
     pub rate_filter_time_constant_s: T,
+    /// Onboard mass estimation from the specific-force balance ([`crate::mass`]; beyond the
+    /// paper, whose controller knows the mass). Off ([`MassEstimatorConfig::off`]): the
+    /// mission's payload is flown. Seed: off.
+    pub mass_estimator: MassEstimatorConfig<T>,
     /// Health checks, mode logic, safe law, actuator limits and trim.
     pub supervisor: SupervisorConfig<T>,
     /// Guidance limits (L1 and L_h are replaced by each mission upload).
@@ -90,6 +98,8 @@ pub enum ConfigError {
     /// The rate-filter time constant is negative, non-finite or above
     /// [`crate::filter::MAX_TIME_CONSTANT_S`].
     RateFilter,
+    /// The mass-estimator settings are invalid ([`MassEstimatorConfig::is_valid`]).
+    MassEstimator,
 }
 
 /// What one controller step produced.
@@ -122,6 +132,12 @@ pub struct Controller<
     last_ndi: NdiOutput<T>,
     rate_filter: LowPass3<T>,
     standby_retrimmed: bool,
+    mass_estimator: MassEstimator<T>,
+    /// Payload mass set in the onboard mass model (kg): the mission's, or the estimate's share.
+    payload_in_model_kg: T,
+    /// The previous step flew the inversion's own (unclamped) controls in Normal mode, so the
+    /// onboard model's loads are those applied over the interval just flown.
+    last_step_inverted: bool,
 }
 
 /// Physical ranges accepted in a mission upload.
@@ -171,6 +187,9 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
         }
         let rate_filter =
             LowPass3::new(config.rate_filter_time_constant_s).ok_or(ConfigError::RateFilter)?;
+        if !config.mass_estimator.is_valid() {
+            return Err(ConfigError::MassEstimator);
+        }
         let shape = ShapeEstimator::new(config.geometry);
         let estimator = FlexibleStateEstimator::new(shape, config.mass, config.rotary_inertia)
             .map_err(ConfigError::Mass)?;
@@ -190,6 +209,9 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
             last_ndi: NdiOutput::default(),
             rate_filter,
             standby_retrimmed: false,
+            mass_estimator: MassEstimator::new(config.mass_estimator),
+            payload_in_model_kg: T::cast_f32(mission.payload_mass_kg),
+            last_step_inverted: false,
         };
         c.upload_mission(mission)?;
         // Onboard model of the undeformed shape, at rest, for the initial trim.
@@ -253,6 +275,9 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
                 T::cast_f32(mission.payload_mass_kg),
             )
             .map_err(ConfigError::Mass)?;
+        self.payload_in_model_kg = T::cast_f32(mission.payload_mass_kg);
+        // The mission states the payload: the estimate restarts from it.
+        self.mass_estimator.reset();
         self.guidance = L1Guidance::new(g, path);
         self.ndi.config = n;
         self.mission = *mission;
@@ -289,9 +314,15 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
         self.last_guidance.as_ref()
     }
 
+    /// The filtered mass estimate (kg; `None` while the estimator is off or has no sample).
+    pub fn mass_estimate_kg(&self) -> Option<T> {
+        self.mass_estimator.estimate_kg()
+    }
+
     /// One control step: the command answering `frame` and the telemetry of the step.
     pub fn step(&mut self, frame: &SensorFrame) -> StepOutput {
         let assessment = self.supervisor.assess(frame, None, true);
+        let inverted_before = core::mem::replace(&mut self.last_step_inverted, false);
         let report = assessment.report;
         let mut extra_flags = 0u32;
         let mut demand: Option<ControlDemand<T>> = None;
@@ -356,6 +387,10 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
                 if !g.status.is_error()
                     && let Ok(ac) = self.onboard_model(&self.estimator.shape.shape)
                 {
+                    if inverted_before && report.channel_healthy(Channel::ImuAccel) {
+                        self.estimate_mass(&ac, frame, dt_s);
+                    }
+                    let out = &self.estimator.mean_axis.out;
                     self.aircraft = ac;
                     let mut inputs = NdiInputs::from_estimates(out, &g);
                     inputs.omega_ma_rad_s = omega_filtered_ma;
@@ -371,6 +406,7 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
                     }
                     if !n.flags.contains(NdiFlags::INVALID_INPUT) {
                         demand = Some(ControlDemand::from(n.controls));
+                        self.last_step_inverted = !n.flags.contains(NdiFlags::CONTROL_LIMITED);
                     }
                 }
             }
@@ -380,6 +416,47 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
         StepOutput {
             command: out.command,
             telemetry: self.telemetry(frame, &out.command, report.unhealthy_channels),
+        }
+    }
+
+    /// Mass estimation ([`crate::mass`]) over the interval just flown. The sample balances the
+    /// onboard model's non-gravitational loads (strips and thrusts of `ac` at the estimated
+    /// motion, under the last inversion's controls) against the root IMU's specific force. The
+    /// payload share of the filtered mass goes into the onboard mass model, and the mean-axis
+    /// outputs use it from the next estimator update on.
+    fn estimate_mass(&mut self, ac: &RigidAircraft<T, NSTRIP>, frame: &SensorFrame, dt_s: T) {
+        if !self.mass_estimator.config.is_on() {
+            return;
+        }
+        let out = &self.estimator.mean_axis.out;
+        let e = &out.euler_ma;
+        let motion = Motion {
+            velocity_ma_m_s: out.velocity_cg_ma_m_s,
+            omega_ma_rad_s: out.omega_ma_ma_rad_s,
+            c_ma_i: dcm_from_euler_312(e.psi_rad, e.theta_rad, e.phi_rad),
+        };
+        let loads = forces_and_moments(ac, &motion, &self.last_ndi.controls);
+        let [fx, fy, fz] = frame.imu.specific_force_r_m_s2;
+        let f_ma = ac.c_ma_r * Vector3::new(T::cast_f32(fx), T::cast_f32(fy), T::cast_f32(fz));
+        let sample = mass_from_specific_force(
+            &self.mass_estimator.config,
+            &(loads.aero_force_ma_n + loads.thrust_force_ma_n),
+            &f_ma,
+        );
+        // Everything but the payload, as the onboard mass model holds it now.
+        let rest_kg = out.mass_kg - self.payload_in_model_kg;
+        let mission_kg = rest_kg + T::cast_f32(self.mission.payload_mass_kg);
+        let Some(m) = self.mass_estimator.update(sample, mission_kg, dt_s) else {
+            return;
+        };
+        let payload_kg = (m - rest_kg).max(T::zero());
+        if self
+            .estimator
+            .mean_axis
+            .set_point_mass(self.config.payload_body, payload_kg)
+            .is_ok()
+        {
+            self.payload_in_model_kg = payload_kg;
         }
     }
 

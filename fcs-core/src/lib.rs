@@ -25,6 +25,7 @@ pub mod filter;
 pub mod guidance;
 pub mod health;
 pub mod kinematics;
+pub mod mass;
 pub mod mean_axis;
 pub mod model;
 pub mod ndi;

@@ -158,6 +158,7 @@ pub fn seed_config<T: Real>(
         gravity_m_s2: T::cast_f64(GRAVITY_M_S2),
         ndi: NdiConfig::seed(),
         rate_filter_time_constant_s: T::cast_f64(0.2),
+        mass_estimator: crate::mass::MassEstimatorConfig::seed(),
         supervisor: SupervisorConfig::seed(),
         guidance: GuidanceConfig::seed(),
         gnss_origin_i_m: [0.0; 3],

@@ -19,15 +19,22 @@ fn jitter(k: u64, j: usize) -> f64 {
     (x - x.floor()) - 0.5
 }
 
-/// Sensor frame of the rigid undeformed wing in `state` (mean axes = root axes for this shape).
-fn sensor_frame(ac: &RigidAircraft<f64, 24>, s: &RigidBodyState<f64>, k: u64) -> SensorFrame {
+/// Sensor frame of the rigid undeformed wing in `state` under the applied controls `u` (mean
+/// axes = root axes for this shape). The specific force is the cg's, (F − G)/m: the root sits
+/// near the cg of this shape and the rotation terms are tiny in these manoeuvres.
+fn sensor_frame(
+    ac: &RigidAircraft<f64, 24>,
+    s: &RigidBodyState<f64>,
+    u: &Controls<f64>,
+    k: u64,
+) -> SensorFrame {
     let c_mi = dcm_from_euler_312(s.euler.psi_rad, s.euler.theta_rad, s.euler.phi_rad);
     let c_im = c_mi.transpose();
     // Root point relative to the cg, MA (= R) components.
     let root_ma = -ac.cg_r_m;
     let root_i = s.position_i_m + c_im * root_ma;
     let v_root_i = c_im * (s.velocity_ma_m_s + s.omega_ma_rad_s.cross(&root_ma));
-    let loads = forces_and_moments(ac, &s.motion(), &Controls::default());
+    let loads = forces_and_moments(ac, &s.motion(), u);
     let specific = (loads.force_ma_n - loads.gravity_force_ma_n) / ac.mass_kg;
     let q = quaternion_from_dcm(&c_im);
     let mut f = SensorFrame::EMPTY;
@@ -103,6 +110,8 @@ struct Loop {
     ctl: SeedController<f64>,
     plant: RigidAircraft<f64, 24>,
     state: RigidBodyState<f64>,
+    /// Controls applied over the current interval (the last command; the trim at the start).
+    applied: Controls<f64>,
     k: u64,
 }
 
@@ -133,6 +142,7 @@ impl Loop {
             ctl,
             plant,
             state,
+            applied: trim.controls,
             k: 0,
         };
         let mut m = *l.ctl.mission();
@@ -142,10 +152,11 @@ impl Loop {
     }
 
     fn step(&mut self) -> (ActuatorCommand, hal::Telemetry) {
-        let frame = sensor_frame(&self.plant, &self.state, self.k);
+        let frame = sensor_frame(&self.plant, &self.state, &self.applied, self.k);
         let out = self.ctl.step(&frame);
         assert_eq!(out.command.answers_seq, frame.seq);
-        self.state = rk4(&self.plant, &self.state, &controls_of(&out.command), DT_S);
+        self.applied = controls_of(&out.command);
+        self.state = rk4(&self.plant, &self.state, &self.applied, DT_S);
         self.k += 1;
         (out.command, out.telemetry)
     }

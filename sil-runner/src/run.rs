@@ -9,7 +9,10 @@
 //! `failsafe_after_periods` control periods passed without an answer — the plant's failsafe
 //! command; truth, command, telemetry and sensor rows are recorded; termination conditions are
 //! checked; the plant integrates to t_{k+1}. Steps k = 0 … N with N = end / period, so the last
-//! row is at `end_time_s`.
+//! row is at `end_time_s`. The rows of step k are written during step k + 1's exchange
+//! ([`ControllerLink::exchange_overlapped`]: in lockstep after frame k + 1 is published, while
+//! the flight software computes its answer), those of the last step after the loop: the files
+//! are the same, row for row, as when each row is written at once.
 //!
 //! Altitudes: the controller's commanded altitude is the cg's (controller docs), while the
 //! scenario's `mission.altitude_m` is on the same datum as `initial.position_i_m` (the root).
@@ -389,8 +392,11 @@ pub fn init_controller<T: Real>(
     scenario: &Scenario,
     mission: &MissionUpload,
 ) -> Result<SeedController<T>, RunError> {
-    let cfg = vehicle::seed_config::<T>(T::cast_f64(scenario.payload_kg))
+    let mut cfg = vehicle::seed_config::<T>(T::cast_f64(scenario.payload_kg))
         .map_err(|e| RunError::Setup(format!("seed config: {e:?}")))?;
+    if let Some(tau_s) = scenario.controller.mass_estimation_time_constant_s {
+        cfg.mass_estimator.time_constant_s = T::cast_f64(tau_s);
+    }
     SeedController::<T>::init(cfg, mission)
         .map_err(|e| RunError::Setup(format!("controller init: {e:?}")))
 }
@@ -577,6 +583,28 @@ pub fn write_summary(dir: &Path, summary: &Summary) -> std::io::Result<()> {
     std::fs::write(dir.join("summary.json"), json + "\n")
 }
 
+/// One control step's CSV rows, recorded but not yet written.
+struct PendingRow {
+    truth: Truth,
+    extra: TruthExtra,
+    frame: hal::SensorFrame,
+    command: hal::ActuatorCommand,
+    telemetry: Telemetry,
+}
+
+/// Write the pending rows, if any (the first error is kept in `error`).
+fn write_pending(
+    rec: &mut Recorder,
+    pending: &mut Option<PendingRow>,
+    error: &mut Option<std::io::Error>,
+) {
+    if let Some(p) = pending.take()
+        && let Err(e) = rec.row(&p.truth, &p.extra, &p.frame, &p.command, &p.telemetry)
+    {
+        error.get_or_insert(e);
+    }
+}
+
 /// THE loop body of every mode (module docs): flies `prep` against `link`, writes the CSVs,
 /// `summary.json` and (if asked) the plots into `options.out_dir`, and returns the summary.
 /// In process modes this runs in the plant process; the runner completes the summary.
@@ -629,6 +657,9 @@ pub fn fly(
     let mut controller_alive = true;
     let mut failsafe: Option<FailsafeReport> = None;
     let mut failed_since: Option<f64> = None;
+    // The recorded step whose CSV rows are not written yet, and a failed write.
+    let mut pending: Option<PendingRow> = None;
+    let mut write_error: Option<std::io::Error> = None;
     let wall = Instant::now();
 
     for k in 0..=steps {
@@ -655,12 +686,19 @@ pub fn fly(
             break;
         }
         let frame = plant.sensor_frame();
+        // The previous step's rows are written while the controller side computes this
+        // frame's answer (lockstep: after the frame is published; module docs).
+        let mut flush = || write_pending(&mut rec, &mut pending, &mut write_error);
         let answer = if controller_alive {
-            link.exchange(&frame)
+            link.exchange_overlapped(&frame, &mut flush)
         } else {
+            flush();
             link.idle_tick();
             Answer::Late
         };
+        if let Some(e) = write_error.take() {
+            return Err(e.into());
+        }
         match answer {
             Answer::Command {
                 command,
@@ -724,17 +762,17 @@ pub fn fly(
         let truth = plant.truth();
         let alt_err = truth.cg_position_i_m[2] - altitude_cmd_m;
         let dr = delta_r(&truth);
-        rec.row(
-            &truth,
-            &TruthExtra {
+        pending = Some(PendingRow {
+            truth,
+            extra: TruthExtra {
                 altitude_cmd_m,
                 altitude_error_m: alt_err,
                 delta_r_m: dr,
             },
-            &frame,
-            &held,
-            &telemetry,
-        )?;
+            frame,
+            command: held,
+            telemetry,
+        });
         link.publish_truth(&TruthSample {
             seq: frame.seq,
             flags: 0,
@@ -816,6 +854,10 @@ pub fn fly(
             );
             break;
         }
+    }
+    write_pending(&mut rec, &mut pending, &mut write_error);
+    if let Some(e) = write_error.take() {
+        return Err(e.into());
     }
     pb.finish_and_clear();
     let wall_time_s = wall.elapsed().as_secs_f64();

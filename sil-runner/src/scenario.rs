@@ -247,6 +247,16 @@ pub struct SensorsFile {
     pub gnss_velocity_noise_m_s: f64,
 }
 
+/// Flight-software options of a scenario (`[controller]`); every key defaults to the seed
+/// controller's setting.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq, Default)]
+pub struct ControllerFile {
+    /// Time constant of the onboard mass estimation (`fcs_core::mass`, s). Absent: the seed
+    /// controller's (on, 10 s). 0 turns it off: the controller flies the mission's payload mass,
+    /// as in the paper.
+    pub mass_estimation_time_constant_s: Option<f64>,
+}
+
 /// One scenario file.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 pub struct Scenario {
@@ -287,6 +297,9 @@ pub struct Scenario {
     /// Sensor noise.
     #[serde(default)]
     pub sensors: SensorsFile,
+    /// Flight-software options.
+    #[serde(default)]
+    pub controller: ControllerFile,
 }
 
 fn default_density() -> f64 {
@@ -320,6 +333,14 @@ impl Validate for Scenario {
             360.0,
         );
         v.in_range("initial.speed_m_s", self.initial.speed_m_s, 1.0, 100.0);
+        if let Some(tau_s) = self.controller.mass_estimation_time_constant_s {
+            v.in_range(
+                "controller.mass_estimation_time_constant_s",
+                tau_s,
+                0.0,
+                1000.0,
+            );
+        }
         self.mission.validate(v);
         for (k, e) in self.events.iter().enumerate() {
             let p = format!("events[{k}]");
@@ -655,6 +676,27 @@ type = "payload-step"
             ("mode = \"fast\"", "mode"),
         ] {
             let text = format!("{MINIMAL}{line}\n{MISSION}");
+            let err = Scenario::parse(&text, "t.toml").unwrap_err();
+            assert_eq!(err.errors.len(), 1, "{err}");
+            assert_eq!(err.errors[0].path, key, "{err}");
+        }
+    }
+
+    #[test]
+    fn controller_section_keys_default_parse_and_are_checked() {
+        let s = Scenario::parse(&format!("{MINIMAL}{MISSION}"), "t.toml").unwrap();
+        assert_eq!(s.controller.mass_estimation_time_constant_s, None);
+        let on = format!("{MINIMAL}{MISSION}[controller]\nmass_estimation_time_constant_s = 0.0\n");
+        let s = Scenario::parse(&on, "t.toml").unwrap();
+        assert_eq!(s.controller.mass_estimation_time_constant_s, Some(0.0));
+        for (line, key) in [
+            (
+                "mass_estimation_time_constant_s = -1.0",
+                "controller.mass_estimation_time_constant_s",
+            ),
+            ("mass_estimate = true", "controller.mass_estimate"),
+        ] {
+            let text = format!("{MINIMAL}{MISSION}[controller]\n{line}\n");
             let err = Scenario::parse(&text, "t.toml").unwrap_err();
             assert_eq!(err.errors.len(), 1, "{err}");
             assert_eq!(err.errors[0].path, key, "{err}");

@@ -135,3 +135,64 @@ fn standby_flies_the_trim_of_the_measured_shape() {
     );
     assert!(lowest_m > -0.05, "sank {lowest_m} m before climbing");
 }
+
+/// Flies climb-heavy's aircraft level (the heavy payload, 181.4 kg) and halves the payload at
+/// 20 s WITHOUT telling the controller. `mass_tau_s` is the mass-estimation time constant (0:
+/// off). Returns (the controller's mass estimate at the end, the true mass, h − h_0 at 120 s).
+fn unannounced_drop(mass_tau_s: f64) -> (Option<f64>, f64, f64) {
+    let seed_tau_s = seed_config::<f64>(181.4)
+        .unwrap()
+        .rate_filter_time_constant_s;
+    let (s, _, mut plant) = setup("scenarios/payload-drop-50.toml", seed_tau_s);
+    let mut cfg = seed_config::<f64>(s.payload_kg).unwrap();
+    cfg.mass_estimator = if mass_tau_s > 0.0 {
+        fcs_core::mass::MassEstimatorConfig {
+            time_constant_s: mass_tau_s,
+            ..fcs_core::mass::MassEstimatorConfig::seed()
+        }
+    } else {
+        fcs_core::mass::MassEstimatorConfig::off()
+    };
+    let mut ctl = SeedController::<f64>::init(cfg, &s.mission_upload(1)).unwrap();
+    let z0 = plant.truth().cg_position_i_m[2];
+    let mass0 = ctl.estimator().mean_axis.out.mass_kg;
+    let mut dropped = false;
+    while plant.time_s() < 120.0 - 1e-9 {
+        if !dropped && plant.time_s() >= 20.0 - 1e-9 {
+            plant.set_payload(90.7).unwrap();
+            dropped = true;
+        }
+        let out = ctl.step(&plant.sensor_frame());
+        plant.advance(&out.command).unwrap();
+    }
+    let true_mass = mass0 - 90.7;
+    (
+        ctl.mass_estimate_kg(),
+        true_mass,
+        plant.truth().cg_position_i_m[2] - z0,
+    )
+}
+
+#[test]
+fn mass_estimation_flies_an_unannounced_payload_drop() {
+    // Without the estimate the controller keeps the 181.4-kg payload in its model. It then
+    // asks for about 890 N more lift than the lighter aircraft needs, and it ends high.
+    let (none, _, climb_blind_m) = unannounced_drop(0.0);
+    assert_eq!(none, None);
+    // With it (τ = 10 s), the specific-force balance finds the new mass within 1 % after
+    // 100 s, and 100 s after the drop the height error is at most a quarter of the blind one.
+    let (est, true_kg, climb_m) = unannounced_drop(10.0);
+    let est = est.unwrap();
+    assert!(
+        (est - true_kg).abs() < 0.01 * true_kg,
+        "estimate {est} kg vs {true_kg} kg"
+    );
+    assert!(
+        climb_blind_m > 5.0,
+        "blind controller only {climb_blind_m} m off"
+    );
+    assert!(
+        climb_m.abs() < 0.25 * climb_blind_m,
+        "with estimation {climb_m} m vs blind {climb_blind_m} m"
+    );
+}
