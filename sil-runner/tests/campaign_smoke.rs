@@ -110,6 +110,7 @@ fn smoke_campaign_runs_every_scenario_and_tabulates_the_outcomes() {
     }
     let md = std::fs::read_to_string(out.join("outcomes.md")).unwrap();
     let mut names: Vec<String> = SHIPPED.iter().map(|s| s.to_string()).collect();
+    names.push("payload-drop-50-unannounced".into());
     for r in ["6096", "3048"] {
         for m in ["45.35", "181.4"] {
             names.push(format!("circle-r{r}-m{m}"));
