@@ -1,14 +1,16 @@
-//! The steady-turn differential-thrust demand grows with the wing's bending (docs/campaigns.md,
-//! "Why circle-3048-origin and circle-1524-early differ").
+//! The steady-turn differential-thrust demand is held against the heading law's sideslip and
+//! grows with the wing's bending (docs/campaigns.md, "Why circle-3048-origin and circle-1524-early
+//! differ").
 //!
-//! On the 4572-m circle (in-process, aeroelastic flexible plant, 500 s) the heading law of the
-//! paper, Eq. 23 (ψ̇_d = −K_θ (χ + ψ)), holds the turn rate r = V/R with the steady heading
-//! error χ + ψ = r / K_θ = 12.19 / (4572 × 0.1) = 0.02666 rad, whatever the payload. The
-//! differential thrust ΔT that holds that sideslip on the bent-up wing grows with the bending:
-//! measured |ΔT| = 4.30 N (0.265 T/2) at 45.35 kg (tip 3.34 m above the root) and 8.31 N (0.512
-//! T/2) at 136.05 kg (tip 6.17 m), a factor 1.93 (the tip heights' ratio is 1.85). The test
-//! asserts the steady heading error to 5 %, the light run well inside the yaw authority
-//! (< 0.35 T/2) and the factor > 1.5.
+//! On the 4572-m circle (in-process, aeroelastic flexible plant, 500 s, means over 400–500 s) the
+//! heading law of the paper, Eq. 23 (ψ̇_d = −K_θ (χ + ψ)), holds the turn rate r = V/R with the
+//! steady heading error χ + ψ = r / K_θ = 12.19 / (4572 × 0.1) = 0.02666 rad, whatever the
+//! payload; without wind that is the sideslip. Measured: |ΔT| = 4.30 N (0.265 T/2) at 45.35 kg
+//! (tip 3.34 m above the root), 2.24 N with K_θ = 0.2 (heading error halved at the same r: ratio
+//! 0.52), and 8.31 N (0.512 T/2) at 136.05 kg (tip 6.17 m): a factor 1.93 (the tip heights'
+//! ratio is 1.85). The test asserts the steady heading error to 5 % in all three runs, the ratio
+//! for K_θ doubled in [0.4, 0.6], the light run well inside the yaw authority (< 0.35 T/2) and the
+//! payload factor > 1.5.
 
 use sil_runner::run::{Outcome, PlantKind, RunOptions, run_scenario};
 use sil_runner::scenario::{Mode, Scenario};
@@ -54,9 +56,10 @@ struct Steady {
     heading_error_rad: f64,
 }
 
-fn fly_4572(payload_kg: f64, out: &Path) -> Steady {
+fn fly_4572(payload_kg: f64, k_theta_per_s: f64, out: &Path) -> Steady {
     let mut s = Scenario::load(Path::new("scenarios/circle-4572.toml")).unwrap();
     s.payload_kg = payload_kg;
+    s.mission.gains.k_theta_per_s = k_theta_per_s;
     s.end_time_s = 500.0;
     let mut o = RunOptions::new(out);
     o.mode = Mode::Inprocess;
@@ -95,17 +98,25 @@ fn steady_turn_yaw_demand_grows_with_bending() {
     // The scenario's vehicle path is relative to the repository root.
     std::env::set_current_dir(repo()).unwrap();
     let base = std::env::temp_dir().join(format!("sil-yaw-demand-{}", std::process::id()));
-    let light = fly_4572(45.35, &base.join("light"));
-    let heavy = fly_4572(136.05, &base.join("heavy"));
+    let light = fly_4572(45.35, 0.1, &base.join("light"));
+    let heavy = fly_4572(136.05, 0.1, &base.join("heavy"));
+    let light_fast = fly_4572(45.35, 0.2, &base.join("light-k0.2"));
     // Eq. 23 in the steady turn: χ + ψ = (V / R) / K_θ.
-    let expected_rad = 12.19 / 4572.0 / 0.1;
-    for s in [&light, &heavy] {
+    for (s, k) in [(&light, 0.1), (&heavy, 0.1), (&light_fast, 0.2)] {
+        let expected_rad = 12.19 / 4572.0 / k;
         assert!(
             (s.heading_error_rad - expected_rad).abs() < 0.05 * expected_rad,
-            "heading error {} rad, expected {expected_rad}",
+            "heading error {} rad, expected {expected_rad} (K_theta {k})",
             s.heading_error_rad
         );
     }
+    // Halving the heading error (K_θ doubled, same turn rate) halves the demand: ΔT is held
+    // against the sideslip, not the turn rate.
+    let sideslip_share = light_fast.delta_thrust_n / light.delta_thrust_n;
+    assert!(
+        (0.4..0.6).contains(&sideslip_share),
+        "dT(K_theta 0.2) / dT(K_theta 0.1) = {sideslip_share}"
+    );
     // Same turn, same sign of ΔT; the light wing well inside the yaw authority.
     assert!(
         light.delta_thrust_n * heavy.delta_thrust_n > 0.0,
