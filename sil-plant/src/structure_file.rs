@@ -62,6 +62,10 @@ pub struct SectionFile {
     pub shear_stiffness_2_n: Option<f64>,
     /// GA3 (N); absent = rigid in shear along 3.
     pub shear_stiffness_3_n: Option<f64>,
+    /// Stiffness-proportional structural damping β (s) of the bending/torsion moments,
+    /// M = D (κ + β κ̇); a mode at ω gets ζ = β ω / 2 (β = 2ζ/ω). Default 0 (undamped).
+    #[serde(default)]
+    pub stiffness_proportional_damping_s: f64,
 }
 
 /// `[[segments]]` entry, listed from node 0 outwards.
@@ -365,6 +369,10 @@ impl StructureFile {
                     v.positive(&p(k), x);
                 }
             }
+            v.non_negative(
+                &p("stiffness_proportional_damping_s"),
+                s.stiffness_proportional_damping_s,
+            );
         }
         if self.segments.is_empty() {
             v.error("segments", "at least one segment is required");
@@ -504,6 +512,7 @@ impl StructureFile {
                     sec.shear_stiffness_2_n,
                     sec.shear_stiffness_3_n,
                 ],
+                stiffness_proportional_damping_s: sec.stiffness_proportional_damping_s,
             };
             segments.push(Segment {
                 length_m: s.length_m,

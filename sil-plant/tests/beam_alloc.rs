@@ -18,6 +18,7 @@ fn time_steps_do_not_allocate() {
         inertia_per_length_kg_m: Vector3::new(4.147, 0.691, 3.456),
         stiffness_n_m2: Vector3::new(8.265e5, 1.0331e6, 1.2398e7),
         axial_shear_n: [None, Some(1e9), None],
+        stiffness_proportional_damping_s: 0.0,
     };
     let seg = Segment {
         length_m: 24.0,

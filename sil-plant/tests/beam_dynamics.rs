@@ -13,6 +13,7 @@ fn beam(n: usize, boundary: Boundary, cg: f64) -> BeamModel {
         inertia_per_length_kg_m: Vector3::new(0.3, 0.02, 0.1),
         stiffness_n_m2: Vector3::new(2.0e3, 1.0e3, 2.0e4),
         axial_shear_n: [None, None, None],
+        stiffness_proportional_damping_s: 0.0,
     };
     let seg = Segment {
         length_m: 4.0,

@@ -17,6 +17,7 @@ fn banded_local_jacobian_matches_global_differences() {
         inertia_per_length_kg_m: Vector3::new(0.2, 0.05, 0.1),
         stiffness_n_m2: Vector3::new(800.0, 1.0e3, 5.0e3),
         axial_shear_n: [None, Some(1.0e6), Some(2.0e6)],
+        stiffness_proportional_damping_s: 0.0,
     };
     let seg = Segment {
         length_m: 2.0,

@@ -16,6 +16,7 @@ fn model() -> BeamModel {
         inertia_per_length_kg_m: Vector3::new(0.1, 0.01, 0.1),
         stiffness_n_m2: Vector3::new(1e3, 2e3, 5e4),
         axial_shear_n: [None, None, None],
+        stiffness_proportional_damping_s: 0.0,
     };
     let seg = |kink: Matrix3<f64>| Segment {
         length_m: 1.5,

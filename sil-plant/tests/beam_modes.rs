@@ -21,6 +21,7 @@ fn model(n: usize, boundary: Boundary) -> BeamModel {
         inertia_per_length_kg_m: Vector3::new(I11, 0.0, 0.0),
         stiffness_n_m2: Vector3::new(GJ, EI2, EI3),
         axial_shear_n: [None, None, None],
+        stiffness_proportional_damping_s: 0.0,
     };
     let seg = Segment {
         length_m: L,
@@ -104,6 +105,7 @@ fn self_weight_buckling_from_modes_about_static_state() {
         inertia_per_length_kg_m: Vector3::new(0.01, 0.0, 0.0),
         stiffness_n_m2: Vector3::new(1.0, 1.0, 2.0),
         axial_shear_n: [None, None, None],
+        stiffness_proportional_damping_s: 0.0,
     };
     let seg = Segment {
         length_m: 1.0,

@@ -13,6 +13,7 @@ fn section(ei: f64, axial: Option<f64>) -> Section {
         inertia_per_length_kg_m: Vector3::new(0.1, 0.05, 0.05),
         stiffness_n_m2: Vector3::new(ei, ei, 10.0 * ei),
         axial_shear_n: [axial, None, None],
+        stiffness_proportional_damping_s: 0.0,
     }
 }
 
@@ -113,6 +114,7 @@ fn bathe_bolourchi_45_degree_bend() {
         inertia_per_length_kg_m: Vector3::new(0.1, 0.05, 0.05),
         stiffness_n_m2: Vector3::new(g / 6.0, e / 12.0, e / 12.0),
         axial_shear_n: [Some(e), Some(g), Some(g)],
+        stiffness_proportional_damping_s: 0.0,
     };
     let r = 100.0;
     let seg = Segment {

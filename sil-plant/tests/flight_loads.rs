@@ -24,6 +24,7 @@ fn stiff_wing(alpha: f64, n_el: usize) -> AircraftModel {
         inertia_per_length_kg_m: Vector3::new(4.147, 0.691, 3.456),
         stiffness_n_m2: Vector3::new(1.653e5, 1.0331e6, 1.2398e7) * 1e3,
         axial_shear_n: [None, None, None],
+        stiffness_proportional_damping_s: 0.0,
     };
     let seg = Segment {
         length_m: HALF_SPAN,

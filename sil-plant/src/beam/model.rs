@@ -20,6 +20,10 @@ pub struct Section {
     pub stiffness_n_m2: Vector3<f64>,
     /// Axial and shear stiffnesses [EA, GA2, GA3] (N); `None` = rigid (γ = 0, Lagrange multiplier).
     pub axial_shear_n: [Option<f64>; 3],
+    /// Stiffness-proportional (Kelvin–Voigt) structural damping β (s) of the bending/torsion
+    /// moments: M = D (κ + β κ̇) (docs/theory/beam.md §7.1). A mode of frequency ω then has the
+    /// damping ratio ζ = β ω / 2, so β = 2 ζ / ω. 0 = undamped (the references, default).
+    pub stiffness_proportional_damping_s: f64,
 }
 
 impl Section {
@@ -32,6 +36,11 @@ impl Section {
     #[inline]
     pub fn moment_of_kappa(&self, k: &Vector3<f64>) -> Vector3<f64> {
         k.component_mul(&self.stiffness_n_m2)
+    }
+    /// Viscous part of the moment, β D κ̇ (B frame, N m), from the curvature rate κ̇ = K̇ (1/(m s)).
+    #[inline]
+    pub fn damping_moment(&self, kappa_rate: &Vector3<f64>) -> Vector3<f64> {
+        kappa_rate.component_mul(&self.stiffness_n_m2) * self.stiffness_proportional_damping_s
     }
     /// Force strain γ = S F (zero for rigid components).
     #[inline]

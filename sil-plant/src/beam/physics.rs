@@ -271,6 +271,31 @@ pub fn geometric_strain_rate(
     dm * phi_dot + am * u_dot
 }
 
+/// Rate of the total curvature K̇ of element `e` (B, 1/(m s)) for node configurations `a`, `b`
+/// moving with their angular velocities: K = −φ/ds, so K̇ = −φ̇/ds with φ̇ = A(φ)ᵀ ξ as in
+/// [`geometric_strain_rate`], i.e. K̇ = A(φ)ᵀ (ω_b − C_b C_aᵀ ω_a)/ds (body components). It depends
+/// only on the relative rotation rate, so it vanishes for rigid motion; the structural damping
+/// moment is β D K̇ (docs/theory/beam.md §7.1).
+#[inline]
+pub fn curvature_rate(model: &BeamModel, e: usize, a: &NodeConfig, b: &NodeConfig) -> Vector3<f64> {
+    let el = &model.elements[e];
+    let c_start = el.kink * a.c_bi;
+    let phi = so3::log(&(b.c_bi * c_start.transpose()));
+    let (am, _) = so3::inv_texp_neg_and_derivative(&phi, &Vector3::zeros());
+    curvature_rate_with(&am, el.ds_m, a, b)
+}
+
+/// [`curvature_rate`] with `A(φ)` already evaluated.
+#[inline]
+fn curvature_rate_with(
+    am: &Matrix3<f64>,
+    ds_m: f64,
+    a: &NodeConfig,
+    b: &NodeConfig,
+) -> Vector3<f64> {
+    am.transpose() * (b.omega_b - b.c_bi * (a.c_bi.transpose() * a.omega_b)) / ds_m
+}
+
 /// Evaluates element `e` between node configurations `a`, `b` with internal force `f_b`.
 ///
 /// Variational (Hellinger–Reissner) element, docs/theory/beam.md §4: with φ = log(C_b (Q C_a)^T)
@@ -280,6 +305,10 @@ pub fn geometric_strain_rate(
 /// `γ_geom − S F` per local component (axial, shear 2, shear 3).
 /// If `end` is given (time stepping), rigid components (S = 0) are imposed instead at velocity
 /// level at those end-of-step configurations (index-2 form, §7): end velocities stay consistent.
+/// With structural damping β > 0 the moment is M = D κ + β D K̇ ([`curvature_rate`] of the
+/// configurations `a`, `b`, i.e. the mid-step ones in time stepping, §7.1); it enters exactly where
+/// D κ does, so the internal loads stay self-equilibrated and dissipate β ds K̇·D K̇ ≥ 0. Statics
+/// (zero velocities) and β = 0 are unaffected (the β = 0 path is unchanged bit for bit).
 #[allow(clippy::too_many_arguments)]
 pub fn element_eval(
     model: &BeamModel,
@@ -314,7 +343,13 @@ pub fn element_eval(
     }
     // Generalised forces −∂Φ/∂q (δθ in body components, converted to inertial).
     let at_f = am.transpose() * f_b;
-    let w = -g.moment_b + dm.transpose() * f_b * ds;
+    let beta = sec.stiffness_proportional_damping_s;
+    let moment = if beta > 0.0 {
+        g.moment_b + sec.damping_moment(&curvature_rate_with(&am, ds, a, b))
+    } else {
+        g.moment_b
+    };
+    let w = -moment + dm.transpose() * f_b * ds;
     let cst = g.c_start.transpose();
     let f_i = cst * at_f;
     let mut out = ElementOut {

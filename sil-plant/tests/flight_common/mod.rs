@@ -148,6 +148,7 @@ pub fn tunnel_wing(
         inertia_per_length_kg_m: Vector3::new(4.147, 0.691, 3.456) * mass_factor,
         stiffness_n_m2: Vector3::new(1.653e5, 1.0331e6, 1.2398e7) * stiffness_factor,
         axial_shear_n: [None, None, None],
+        stiffness_proportional_damping_s: 0.0,
     };
     let seg = Segment {
         length_m,
