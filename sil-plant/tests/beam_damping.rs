@@ -2,7 +2,8 @@
 //! (docs/theory/beam.md §7.1): free decay of a cantilever in its first and second bending modes
 //! against ζ = β ω / 2, eigenvalues of the linearized implicit-midpoint step, exact momentum
 //! conservation and the energy balance of a tumbling free–free beam, statics and modes
-//! unaffected, the curvature rate against differences, and the file key.
+//! unaffected, the curvature rate against differences, the file key, and the eigenvalues of the
+//! free-flying seed vehicle about trim (`sil-plant eig`) with damping added.
 #![allow(clippy::needless_range_loop)]
 
 use nalgebra::{Matrix3, Vector3};
@@ -10,7 +11,11 @@ use sil_plant::beam::dynamics::{self, DynamicSettings, Integrator};
 use sil_plant::beam::model::{BeamModel, Boundary, LumpedMass, PointLoad, Section, Segment};
 use sil_plant::beam::physics::{self, BeamState, NoLoads, NodeConfig};
 use sil_plant::beam::{modes, so3, statics};
+use sil_plant::flight::aircraft::{AircraftState, FlexibleAircraft, FlightSettings};
+use sil_plant::flight::model::{AeroOptions, AircraftModel};
+use sil_plant::flight::trim::{TrimSettings, free_flight_initial_state, trim};
 use sil_plant::stability::beam_map::BeamMap;
+use sil_plant::stability::eig::{AircraftModesOptions, LabelledMode, aircraft_modes};
 use sil_plant::stability::linearize::{LinearizeOptions, eigen_modes, linearize};
 use sil_plant::structure_file::StructureFile;
 use sil_plant::vehicle_file::VehicleFile;
@@ -470,4 +475,77 @@ fn damping_key_is_parsed_and_checked_in_structure_and_vehicle_files() {
         err.contains("structure.sections[0].stiffness_proportional_damping_s: must be >= 0"),
         "{err}"
     );
+}
+
+/// Seed vehicle with damping β on its (single) section: the modes about straight-and-level trim
+/// (the `sil-plant eig` computation).
+fn vehicle_modes(beta_s: f64) -> Vec<LabelledMode> {
+    let vt = std::fs::read_to_string(root().join("vehicles/flying-wing.toml")).unwrap();
+    let text = vt.replacen(
+        "[[structure.sections]]\nname = \"wing\"",
+        &format!(
+            "[[structure.sections]]\nname = \"wing\"\nstiffness_proportional_damping_s = {beta_s}"
+        ),
+        1,
+    );
+    assert_ne!(text, vt);
+    let v = VehicleFile::parse_str(&text, "v.toml").unwrap();
+    let a = AircraftModel::from_vehicle(&v, &AeroOptions::default()).unwrap();
+    let tr = trim(&a, &TrimSettings::default()).unwrap();
+    assert!(tr.converged);
+    let st = AircraftState::from_beam(&a, free_flight_initial_state(&tr), &tr.inputs);
+    let ac = FlexibleAircraft::new(a, FlightSettings::default());
+    aircraft_modes(
+        ac,
+        &st,
+        &tr.inputs,
+        tr.speed_m_s,
+        &AircraftModesOptions::default(),
+    )
+    .unwrap()
+    .modes
+}
+
+#[test]
+fn seed_vehicle_in_plane_modes_get_re_s_shift_minus_beta_omega_squared_over_two() {
+    // β = 2ζ/ω for ζ = 1 % at the first high in-plane mode (43.3 rad/s). The trim is static
+    // (β does not enter), and the in-plane bending modes, with little aerodynamic damping,
+    // get the structural ΔRe s = −β ω²/2 (Δζ = β ω/2) on top of the aerodynamic one.
+    let beta = 2.0 * 0.01 / 43.32;
+    let und = vehicle_modes(0.0);
+    let dam = vehicle_modes(beta);
+    let mut checked = 0;
+    for m in und
+        .iter()
+        .filter(|m| m.label.contains("in-plane") && m.imag_rad_s > 40.0 && m.imag_rad_s < 160.0)
+    {
+        let d = dam
+            .iter()
+            .filter(|d| d.label == m.label)
+            .min_by(|a, b| {
+                (a.imag_rad_s - m.imag_rad_s)
+                    .abs()
+                    .total_cmp(&(b.imag_rad_s - m.imag_rad_s).abs())
+            })
+            .unwrap();
+        let w = m.frequency_rad_s;
+        let want = -0.5 * beta * w * w;
+        let got = d.real_1_s - m.real_1_s;
+        println!(
+            "{}: {w:.2} rad/s, zeta {:.4} -> {:.4}; dRe s {got:.4} 1/s, -beta w^2/2 {want:.4} (ratio {:.4})",
+            m.label,
+            m.damping_ratio,
+            d.damping_ratio,
+            got / want
+        );
+        assert!(
+            (got / want - 1.0).abs() < 0.01,
+            "{}: {got} vs {want}",
+            m.label
+        );
+        assert!((d.imag_rad_s / m.imag_rad_s - 1.0).abs() < 1e-3);
+        checked += 1;
+    }
+    // 43, 90, 115, 154 rad/s.
+    assert!(checked >= 4, "{checked} in-plane modes checked");
 }
