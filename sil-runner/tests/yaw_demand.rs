@@ -7,7 +7,7 @@
 //! steady heading error χ + ψ = r / K_θ = 12.19 / (4572 × 0.1) = 0.02666 rad, whatever the
 //! payload; without wind that is the sideslip. Measured: |ΔT| = 4.30 N (0.265 T/2) at 45.35 kg
 //! (tip 3.34 m above the root), 2.24 N with K_θ = 0.2 (heading error halved at the same r: ratio
-//! 0.52), and 8.31 N (0.512 T/2) at 136.05 kg (tip 6.17 m): a factor 1.93 (the tip heights'
+//! 0.52), and 8.30 N (0.512 T/2) at 136.05 kg (tip 6.17 m): a factor 1.93 (the tip heights'
 //! ratio is 1.85). The test asserts the steady heading error to 5 % in all three runs, the ratio
 //! for K_θ doubled in [0.4, 0.6], the light run well inside the yaw authority (< 0.35 T/2) and the
 //! payload factor > 1.5.
