@@ -107,6 +107,58 @@ pub enum ExpectedOutcome {
     ProcessFailed,
 }
 
+/// The `outcome` of an expectation: one outcome name, or a list of acceptable ones
+/// (`outcome = "completed"`, `outcome = ["saturated", "diverged"]`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct OutcomeSet(pub Vec<ExpectedOutcome>);
+
+impl OutcomeSet {
+    /// Whether `name` (a `summary.json` outcome) is one of the set.
+    pub fn contains(&self, name: &str) -> bool {
+        self.0.iter().any(|o| o.name() == name)
+    }
+
+    /// `saturated` or `saturated or diverged`.
+    pub fn describe(&self) -> String {
+        self.0
+            .iter()
+            .map(|o| o.name())
+            .collect::<Vec<_>>()
+            .join(" or ")
+    }
+}
+
+impl<'de> Deserialize<'de> for OutcomeSet {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = OutcomeSet;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("an outcome name or a non-empty list of outcome names")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<OutcomeSet, E> {
+                let one =
+                    ExpectedOutcome::deserialize(serde::de::value::StrDeserializer::<E>::new(v))?;
+                Ok(OutcomeSet(vec![one]))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<OutcomeSet, A::Error> {
+                let mut v = Vec::new();
+                while let Some(o) = seq.next_element::<ExpectedOutcome>()? {
+                    v.push(o);
+                }
+                if v.is_empty() {
+                    return Err(serde::de::Error::invalid_length(0, &self));
+                }
+                Ok(OutcomeSet(v))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
 impl ExpectedOutcome {
     fn name(self) -> &'static str {
         match self {
@@ -135,8 +187,8 @@ pub struct RiseDipReturn {
 /// Expected outcome of a run; every key is optional and each one present is one check.
 #[derive(Clone, Debug, Deserialize, PartialEq, Default)]
 pub struct Expect {
-    /// `summary.json` `outcome`.
-    pub outcome: Option<ExpectedOutcome>,
+    /// `summary.json` `outcome`: one name, or a list of acceptable ones.
+    pub outcome: Option<OutcomeSet>,
     /// Whether `yaw_saturation_time_s` is set (the controller flagged YAW_SATURATED).
     pub yaw_saturated: Option<bool>,
     /// |`final_altitude_error_m`| ≤ this (m).
@@ -1328,12 +1380,12 @@ pub fn evaluate(results: &[RunResult]) -> Vec<Row> {
                     ok,
                 });
             };
-            if let Some(o) = e.outcome {
+            if let Some(o) = &e.outcome {
                 let got = row.outcome.clone();
                 check(
-                    format!("outcome {}", o.name()),
+                    format!("outcome {}", o.describe()),
                     got.clone(),
-                    got == o.name(),
+                    o.contains(&got),
                 );
             }
             if let Some(want) = e.yaw_saturated {
@@ -1442,7 +1494,7 @@ pub fn evaluate(results: &[RunResult]) -> Vec<Row> {
                 );
             }
             let normal = matches!(row.outcome.as_str(), "completed" | "saturated");
-            let expected_abnormal = e.outcome.is_some_and(|o| o.name() == row.outcome);
+            let expected_abnormal = e.outcome.as_ref().is_some_and(|o| o.contains(&row.outcome));
             row.failed = !normal && !expected_abnormal;
             row
         })

@@ -360,6 +360,15 @@ plant = []
             ),
             "matrix[0].plant",
         ),
+        // An outcome list must name at least one known outcome.
+        (
+            format!("{head}expect = {{ outcome = [] }}\n"),
+            "run[0].expect.outcome",
+        ),
+        (
+            format!("{head}expect = {{ outcome = [\"saturated\", \"crashed\"] }}\n"),
+            "run[0].expect.outcome[1]",
+        ),
     ] {
         std::fs::write(&bad, &text).unwrap();
         let o = campaign(&bad, &dir.join("out"));
@@ -400,7 +409,7 @@ plant = []
 
 #[test]
 fn paper_campaign_expects_the_paper_outcomes_for_the_twelve_scenarios() {
-    use sil_runner::campaign::{ExpectedOutcome, load_campaign};
+    use sil_runner::campaign::{ExpectedOutcome, OutcomeSet, load_campaign};
     let c = load_campaign(&repo().join("scenarios/campaigns/paper.toml")).unwrap();
     let names: Vec<&str> = c.jobs.iter().map(|j| j.name.as_str()).collect();
     assert_eq!(names, SHIPPED);
@@ -411,12 +420,14 @@ fn paper_campaign_expects_the_paper_outcomes_for_the_twelve_scenarios() {
         assert_eq!(j.end_time_s, None, "{n}");
         assert!(j.overrides == Default::default(), "{n}");
         let saturates = n == "circle-3048-origin" || n == "circle-1524-early";
+        // Paper: once yaw control saturates the aircraft "ultimately diverges"; the run stops
+        // when the centre thrust reaches zero (saturated) or the path is lost (diverged).
         let want = if saturates {
-            ExpectedOutcome::Saturated
+            vec![ExpectedOutcome::Saturated, ExpectedOutcome::Diverged]
         } else {
-            ExpectedOutcome::Completed
+            vec![ExpectedOutcome::Completed]
         };
-        assert_eq!(e.outcome, Some(want), "{n}");
+        assert_eq!(e.outcome, Some(OutcomeSet(want)), "{n}");
         if n.starts_with("climb") {
             // tau = L_h / V_c = 1219 / 12.19 = 100 s inside the range; final within 0.3 m.
             let [lo, hi] = e.altitude_time_constant_s.unwrap();
