@@ -3,8 +3,9 @@
 //! share the same loop body:
 //!
 //! * [`InprocessLink`]: `SeedController::step` called directly (no IPC);
-//! * [`LockstepLink`]: publish the frame over iceoryx2, sleep until the command answering it
-//!   (and its telemetry) arrives; waits are bounded only by a wall-clock deadlock guard and the
+//! * [`LockstepLink`]: publish the frame over iceoryx2, write the previous step's rows
+//!   ([`ControllerLink::exchange_overlapped`]), sleep until the command answering it (and its
+//!   telemetry, sent just before it) arrives; waits are bounded only by a wall-clock deadlock guard and the
 //!   liveness of the flight-software node, so pausing either process changes nothing;
 //! * [`RealtimeLink`]: paced by the wall clock (absolute deadlines, sleeping until each tick);
 //!   an answer that misses its budget is late and the previous command stays held.
@@ -35,7 +36,8 @@ pub enum Answer {
         /// The controller's telemetry of that step (`step_duration_ns` = measured step time).
         telemetry: Telemetry,
         /// Wall time from publishing the frame to receiving the command, minus the
-        /// controller's own step time (ns); `None` in-process.
+        /// controller's own step time and minus the plant's own work overlapped with the
+        /// wait (lockstep, [`ControllerLink::exchange_overlapped`]) (ns); `None` in-process.
         transport_ns: Option<u64>,
     },
     /// No answer for this frame (realtime: past its budget; or an injected frame drop): the
@@ -113,6 +115,14 @@ pub trait ControllerLink {
     fn upload_mission(&mut self, mission: &MissionUpload) -> Result<(), String>;
     /// Deliver `frame` and obtain its answer.
     fn exchange(&mut self, frame: &SensorFrame) -> Answer;
+    /// [`exchange`](Self::exchange), running `meanwhile` exactly once while the answer is
+    /// being computed: lockstep runs it after publishing the frame and before sleeping until
+    /// the answer, so on two cpus the plant's bookkeeping of the previous step (its CSV rows)
+    /// overlaps the flight software's step. The default runs it first, then exchanges.
+    fn exchange_overlapped(&mut self, frame: &SensorFrame, meanwhile: &mut dyn FnMut()) -> Answer {
+        meanwhile();
+        self.exchange(frame)
+    }
     /// A control step without a controller (after it was lost): realtime keeps pacing.
     fn idle_tick(&mut self) {}
     /// Transport counters (`None` in-process).
@@ -326,8 +336,23 @@ impl ControllerLink for LockstepLink {
     }
 
     fn exchange(&mut self, frame: &SensorFrame) -> Answer {
+        self.exchange_overlapped(frame, &mut || {})
+    }
+
+    fn exchange_overlapped(&mut self, frame: &SensorFrame, meanwhile: &mut dyn FnMut()) -> Answer {
+        if self.faults.kill == Some(frame.seq) {
+            // The injected self-kill happens before the frame: everything of the steps
+            // before it is written first, as without the overlap.
+            meanwhile();
+            let _ = publish(&mut self.ep, &self.faults, &mut self.report, frame);
+            return Answer::Late;
+        }
         let t0 = Instant::now();
-        match publish(&mut self.ep, &self.faults, &mut self.report, frame) {
+        let published = publish(&mut self.ep, &self.faults, &mut self.report, frame);
+        let t_meanwhile = Instant::now();
+        meanwhile();
+        let meanwhile_ns = t_meanwhile.elapsed().as_nanos() as u64;
+        match published {
             Ok(true) => {}
             Ok(false) => return Answer::Late,
             Err(e) => return lost_of(e),
@@ -336,8 +361,9 @@ impl ControllerLink for LockstepLink {
             Ok(c) => c,
             Err(e) => return lost_of(e),
         };
-        let rtt = t0.elapsed().as_nanos() as u64;
-        // The flight software publishes the telemetry right after the command.
+        // The plant's own overlapped work is not transport time.
+        let rtt = (t0.elapsed().as_nanos() as u64).saturating_sub(meanwhile_ns);
+        // The flight software publishes the telemetry right before the command (lockstep).
         match telemetry_for(
             &mut self.ch.telemetry,
             frame.seq,

@@ -13,8 +13,8 @@
 //!   ([`crate::run::fly`]) and writes the CSVs, `summary.json` and plots itself, so the logs
 //!   survive a flight-software crash; publishes ground truth on its own service.
 //! * Flight software ([`fcs_main`]): `SeedController` behind `FcsEndpoint`; waits for the
-//!   mission, answers each sensor frame (command, then telemetry), writes `fcs_stats.json` on
-//!   exit. Frames whose seq is not newer than the last stepped one are counted and skipped.
+//!   mission, answers each sensor frame (lockstep: telemetry, then command; realtime: command,
+//!   then telemetry), writes `fcs_stats.json` on exit. Frames whose seq is not newer than the last stepped one are counted and skipped.
 
 use crate::faults::FcsFaults;
 use crate::link::{
@@ -52,9 +52,10 @@ pub struct ChildConfig {
     /// The initial mission the runner uploads (used by `fcs --mission-from-config` when
     /// started by hand without a runner).
     pub mission: MissionWire,
-    /// CPU for the plant (realtime pinning), if any.
+    /// CPU for the plant (realtime; lockstep: the home cpu, [`LockstepPinning`]), if any.
     pub plant_cpu: Option<usize>,
-    /// CPU for the flight software (realtime pinning), if any.
+    /// CPU for the flight software (realtime; lockstep: where it starts, the runner may move
+    /// it), if any.
     pub fcs_cpu: Option<usize>,
 }
 
@@ -119,6 +120,240 @@ pub fn pin_to_cpu(cpu: Option<usize>) -> String {
             "pinning to cpu {cpu} failed: {}",
             std::io::Error::last_os_error()
         )
+    }
+}
+
+/// The cpu the calling thread is running on (`sched_getcpu`), if known.
+pub fn current_cpu() -> Option<usize> {
+    // SAFETY: no arguments, no memory access; returns -1 on error.
+    usize::try_from(unsafe { libc::sched_getcpu() }).ok()
+}
+
+/// Claim file of `cpu` (in the temporary directory, shared by every runner on the host).
+fn claim_path(cpu: usize) -> std::path::PathBuf {
+    std::env::temp_dir().join(format!("flexwing-lockstep-cpu{cpu}.lock"))
+}
+
+/// Lock the claim file of `cpu` (`flock`, non-blocking): the open file while this process
+/// holds the claim (the kernel drops it when the file is closed or the process ends, however
+/// it ends), `None` when another process holds it (or the file cannot be opened).
+fn try_claim(cpu: usize) -> Option<std::fs::File> {
+    let f = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(claim_path(cpu))
+        .ok()?;
+    f.try_lock().ok().map(|()| f)
+}
+
+/// Pin process `pid` to `cpu` (`sched_setaffinity`); `true` on success.
+fn pin_pid(pid: u32, cpu: usize) -> bool {
+    let Ok(pid) = libc::pid_t::try_from(pid) else {
+        return false;
+    };
+    // SAFETY: as in `pin_to_cpu`, for another process of ours.
+    unsafe {
+        let mut set: libc::cpu_set_t = std::mem::zeroed();
+        libc::CPU_SET(cpu, &mut set);
+        libc::sched_setaffinity(pid, std::mem::size_of::<libc::cpu_set_t>(), &set) == 0
+    }
+}
+
+/// How often the runner re-decides where the lockstep flight software runs.
+const PINNING_CHECK: Duration = Duration::from_millis(100);
+
+/// Busy fraction of the spare cpu above which a spread flight software moves home (its own
+/// share, ≈ 15 % at the aeroelastic plant's step, is included in the measurement).
+const SPREAD_LEAVE_BUSY: f64 = 0.6;
+
+/// Busy fraction of the spare cpu below which a co-located flight software spreads again.
+const SPREAD_ENTER_BUSY: f64 = 0.25;
+
+/// Moves recorded in `processes.pinning` (later ones are only counted).
+const PINNING_LOG_MAX: usize = 12;
+
+/// (busy, total) jiffies of every cpu (`/proc/stat` `cpuN` lines), indexed by cpu; empty when
+/// unreadable.
+fn cpu_times() -> Vec<(u64, u64)> {
+    let Ok(text) = std::fs::read_to_string("/proc/stat") else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    for line in text.lines() {
+        let mut f = line.split_ascii_whitespace();
+        let Some(cpu) = f
+            .next()
+            .and_then(|n| n.strip_prefix("cpu"))
+            .and_then(|n| n.parse::<usize>().ok())
+        else {
+            continue;
+        };
+        // user nice system idle iowait irq softirq steal …
+        let v: Vec<u64> = f.take(8).filter_map(|x| x.parse().ok()).collect();
+        let total: u64 = v.iter().sum();
+        let idle = v.get(3).copied().unwrap_or(0) + v.get(4).copied().unwrap_or(0);
+        if out.len() <= cpu {
+            out.resize(cpu + 1, (0, 0));
+        }
+        if let Some(slot) = out.get_mut(cpu) {
+            *slot = (total.saturating_sub(idle), total);
+        }
+    }
+    out
+}
+
+/// Lockstep cpu placement (docs/sil.md "Pinning"). The plant goes on a **home cpu** of the
+/// runner's affinity mask that no other lockstep run has claimed (claim files in the temporary
+/// directory, `flock`: concurrent runs of a campaign with `--jobs N`, or separate runners, get
+/// different home cpus; the search starts at the cpu the runner runs on; when every cpu is
+/// claimed the run shares the one it started from). The flight software goes on another cpu
+/// that no lockstep run has claimed and that is not busy with other work (**spread**: the
+/// plant writes the previous step's CSV rows while the controller steps,
+/// [`crate::link::ControllerLink::exchange_overlapped`]), else on the home cpu
+/// (**co-located**: the two processes strictly alternate, so a wake-up is a context switch on
+/// the same cpu instead of a cross-cpu interrupt, and other work cannot delay the pair's
+/// second cpu). The runner re-decides every [`PINNING_CHECK`] — a run started later claims
+/// its home cpu, other work appears on the spare cpu (busy above [`SPREAD_LEAVE_BUSY`]) or
+/// leaves it (below [`SPREAD_ENTER_BUSY`]) — and re-applies the flight software's affinity.
+pub struct LockstepPinning {
+    /// The allowed cpus.
+    cpus: Vec<usize>,
+    /// The plant's cpu.
+    pub home: usize,
+    /// The claim on `home` (`None`: shared, every cpu was claimed).
+    claim: Option<std::fs::File>,
+    /// Where the flight software is placed now.
+    pub fcs_cpu: usize,
+    /// What was done, in order (at most [`PINNING_LOG_MAX`] entries).
+    log: Vec<String>,
+    /// Moves not in `log`.
+    unlogged_moves: usize,
+    last_check: Option<Instant>,
+    last_times: Vec<(u64, u64)>,
+}
+
+impl LockstepPinning {
+    /// Claim a home cpu among `cpus` and place the flight software; `None` for an empty mask.
+    pub fn start(cpus: &[usize]) -> Option<Self> {
+        let n = cpus.len();
+        let start = current_cpu()
+            .and_then(|c| cpus.iter().position(|&x| x == c))
+            .unwrap_or(0);
+        let order: Vec<usize> = (0..n)
+            .filter_map(|i| cpus.get((start + i) % n).copied())
+            .collect();
+        let first = *order.first()?;
+        // Two tries: another runner's probe (`unclaimed_spare`) holds a free claim for
+        // microseconds.
+        let mut claimed = None;
+        for attempt in 0..2 {
+            claimed = order.iter().find_map(|&c| try_claim(c).map(|f| (c, f)));
+            if claimed.is_some() || attempt == 1 {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        let (home, claim, first_note) = match claimed {
+            Some((c, f)) => (c, Some(f), format!("plant on cpu {c} (claimed)")),
+            None => (
+                first,
+                None,
+                format!(
+                    "plant on cpu {first} (all {n} cpus claimed by other lockstep runs: shared)"
+                ),
+            ),
+        };
+        let mut p = Self {
+            cpus: cpus.to_vec(),
+            home,
+            claim,
+            fcs_cpu: home,
+            log: vec![first_note],
+            unlogged_moves: 0,
+            last_check: Some(Instant::now()),
+            last_times: cpu_times(),
+        };
+        let (cpu, why) = match p.unclaimed_spare() {
+            Some(c) => (c, "spread: unclaimed".to_string()),
+            None => (home, "co-located: no unclaimed cpu".to_string()),
+        };
+        p.fcs_cpu = cpu;
+        p.log.push(format!("fcs on cpu {cpu} ({why})"));
+        Some(p)
+    }
+
+    /// The flight software's current spare cpu if still unclaimed, else another allowed cpu
+    /// than `home` that no lockstep run claims (probed by locking and at once unlocking its
+    /// claim file).
+    fn unclaimed_spare(&self) -> Option<usize> {
+        let current = (self.fcs_cpu != self.home).then_some(self.fcs_cpu);
+        current
+            .into_iter()
+            .chain(self.cpus.iter().copied())
+            .filter(|&c| c != self.home)
+            .find(|&c| try_claim(c).is_some())
+    }
+
+    /// Every [`PINNING_CHECK`] (struct docs): place the flight software (process `fcs_pid`)
+    /// and re-apply its affinity. `t_s`: seconds into the run, for the log.
+    pub fn update(&mut self, fcs_pid: u32, t_s: f64) {
+        if self.last_check.is_some_and(|t| t.elapsed() < PINNING_CHECK) {
+            return;
+        }
+        self.last_check = Some(Instant::now());
+        let times = cpu_times();
+        let old_times = std::mem::take(&mut self.last_times);
+        let busy = |c: usize| -> Option<f64> {
+            let (b0, t0) = *old_times.get(c)?;
+            let (b1, t1) = *times.get(c)?;
+            // At least 5 jiffies (50 ms at USER_HZ = 100) for a meaningful fraction.
+            (t1 >= t0 + 5).then(|| b1.saturating_sub(b0) as f64 / (t1 - t0) as f64)
+        };
+        let (cpu, why) = match self.unclaimed_spare() {
+            None => (self.home, "co-located: every other cpu claimed".to_string()),
+            Some(c) => {
+                let limit = if c == self.fcs_cpu {
+                    SPREAD_LEAVE_BUSY
+                } else {
+                    SPREAD_ENTER_BUSY
+                };
+                match busy(c) {
+                    Some(b) if b > limit => (
+                        self.home,
+                        format!("co-located: cpu {c} {:.0} % busy", 100.0 * b),
+                    ),
+                    Some(b) => (c, format!("spread: cpu {c} {:.0} % busy", 100.0 * b)),
+                    None => (c, "spread: unclaimed".to_string()),
+                }
+            }
+        };
+        self.last_times = times;
+        if cpu != self.fcs_cpu {
+            self.fcs_cpu = cpu;
+            if self.log.len() < PINNING_LOG_MAX {
+                self.log
+                    .push(format!("at {t_s:.1} s fcs on cpu {cpu} ({why})"));
+            } else {
+                self.unlogged_moves += 1;
+            }
+        }
+        pin_pid(fcs_pid, self.fcs_cpu);
+    }
+
+    /// For `processes.pinning`.
+    pub fn note(&self) -> String {
+        let claim = if self.claim.is_some() {
+            format!(" [claim {}]", claim_path(self.home).display())
+        } else {
+            String::new()
+        };
+        let more = if self.unlogged_moves > 0 {
+            format!("; {} more moves", self.unlogged_moves)
+        } else {
+            String::new()
+        };
+        format!("lockstep: {}{more}{claim}", self.log.join("; "))
     }
 }
 
@@ -323,12 +558,20 @@ pub fn run_processes(
     };
     let ns = RunNamespace::unique("sil").map_err(|e| RunError::Setup(e.to_string()))?;
     let cpus = allowed_cpus();
+    let mut lockstep_pinning = if options.mode != Mode::Realtime {
+        LockstepPinning::start(&cpus)
+    } else {
+        None
+    };
     let (plant_cpu, fcs_cpu, pinning) = if options.mode != Mode::Realtime {
-        (
-            None,
-            None,
-            "not pinned (lockstep: the processes alternate)".to_string(),
-        )
+        match &lockstep_pinning {
+            Some(p) => (Some(p.home), Some(p.fcs_cpu), String::new()),
+            None => (
+                None,
+                None,
+                "not pinned: the cpu affinity mask could not be read".to_string(),
+            ),
+        }
     } else if cpus.len() >= 2 {
         (
             Some(cpus[0]),
@@ -421,6 +664,11 @@ pub fn run_processes(
                     fcs.kill("mission upload failed");
                 }
             }
+        }
+        if let Some(p) = lockstep_pinning.as_mut()
+            && fcs.exit.is_none()
+        {
+            p.update(fcs.child.id(), wall.elapsed().as_secs_f64());
         }
         // Drain telemetry (lossless in lockstep: an unread buffer would block the FCS).
         // Polled every 2 ms rather than woken per record: the runner must not steal the
@@ -526,7 +774,7 @@ pub fn run_processes(
         run_id: ns.run_id().into(),
         plant: plant_exit,
         fcs: fcs_exit,
-        pinning,
+        pinning: lockstep_pinning.take().map_or(pinning, |p| p.note()),
         dead_nodes_cleaned: cleaned,
         namespace,
     });
@@ -570,6 +818,11 @@ pub fn plant_main(run_id: &str, config: &Path) -> Result<(), String> {
     eprintln!("plant: {:?} — {}", summary.outcome, summary.reason);
     Ok(())
 }
+
+/// How long the flight software sleeps for a sensor frame before it looks at the plant's
+/// liveness (ns): a plant that finished is noticed within this, which ends the run (the
+/// runner's wall time includes it). Not a poll of the frames: a frame wakes it at once.
+const FCS_WAIT_SLICE_NS: u64 = 10_000_000;
 
 /// `sil-runner fcs`: the flight-software process (module docs).
 pub fn fcs_main(run_id: &str, config: &Path, mission_from_config: bool) -> Result<(), String> {
@@ -617,8 +870,9 @@ fn fcs_generic<T: Real>(
     let mut last: Option<u32> = None;
     let mut seen_plant = false;
     let started = Instant::now();
+    let telemetry_first = cfg.options.mode != Mode::Realtime;
     let result = loop {
-        let frame = match ep.wait_sensor_frame(100_000_000) {
+        let frame = match ep.wait_sensor_frame(FCS_WAIT_SLICE_NS) {
             Ok(f) => f,
             Err(e) => break Err(e.to_string()),
         };
@@ -677,6 +931,13 @@ fn fcs_generic<T: Real>(
         {
             std::thread::sleep(Duration::from_millis(ms));
         }
+        // Lockstep: the telemetry goes out BEFORE the command, so the plant, woken by the
+        // command, finds the telemetry already there (one wake-up per step instead of two:
+        // waking on the command first and then waiting for the telemetry costs a second
+        // sleep and wake-up of the plant). Realtime: the command first (it has a deadline).
+        if telemetry_first && let Err(e) = ep.send_telemetry(&telemetry) {
+            break Err(e.to_string());
+        }
         if faults.drop_command == Some(frame.seq) {
             report.injected_dropped_commands += 1;
         } else {
@@ -690,13 +951,88 @@ fn fcs_generic<T: Real>(
                 }
             }
         }
-        if let Err(e) = ep.send_telemetry(&telemetry) {
+        if !telemetry_first && let Err(e) = ep.send_telemetry(&telemetry) {
             break Err(e.to_string());
         }
     };
+    // The lockstep runner may have moved this process since (LockstepPinning).
+    if let [cpu] = allowed_cpus()[..]
+        && cfg.fcs_cpu.is_some_and(|c| c != cpu)
+    {
+        report.pinning = format!("{}; moved by the runner, cpu {cpu} at exit", report.pinning);
+    }
     report.sensor_frames = MonitorReport::of(ep.sensor_monitor());
     let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
     std::fs::write(out.join("fcs_stats.json"), json + "\n").map_err(|e| e.to_string())?;
     eprintln!("fcs: {} steps, {:?}", report.steps, result);
     result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Cpu numbers no machine here has: claim files of their own, `sched_setaffinity` is never
+    /// reached (the pid below does not fit a `pid_t`).
+    const A: usize = 9_990;
+    const B: usize = 9_991;
+    const NO_PID: u32 = u32::MAX;
+
+    #[test]
+    fn a_cpu_claim_is_exclusive_until_dropped() {
+        let first = try_claim(A);
+        assert!(first.is_some());
+        assert!(try_claim(A).is_none(), "a second claim must fail");
+        drop(first);
+        assert!(try_claim(A).is_some(), "the claim ends with its file");
+    }
+
+    #[test]
+    fn concurrent_runs_get_different_home_cpus_and_colocate_when_all_are_claimed() {
+        let cpus = [A + 10, B + 10];
+        // The first run claims the first cpu and spreads its flight software to the second.
+        let mut one = LockstepPinning::start(&cpus).unwrap();
+        assert_eq!((one.home, one.fcs_cpu), (A + 10, B + 10));
+        // A second run claims the second cpu; nothing is left to spread to.
+        let two = LockstepPinning::start(&cpus).unwrap();
+        assert_eq!((two.home, two.fcs_cpu), (B + 10, B + 10));
+        assert!(
+            two.note().contains("co-located: no unclaimed cpu"),
+            "{}",
+            two.note()
+        );
+        // A third finds every cpu claimed: it shares the first one, with both processes there.
+        let three = LockstepPinning::start(&cpus).unwrap();
+        assert_eq!((three.home, three.fcs_cpu), (A + 10, A + 10));
+        assert!(three.note().contains("shared"), "{}", three.note());
+        drop(three);
+        // The first run's next check moves its flight software home (the second cpu is claimed).
+        std::thread::sleep(PINNING_CHECK + Duration::from_millis(10));
+        one.update(NO_PID, 1.0);
+        assert_eq!(one.fcs_cpu, A + 10);
+        assert!(
+            one.note()
+                .contains("at 1.0 s fcs on cpu 10000 (co-located: every other cpu claimed)"),
+            "{}",
+            one.note()
+        );
+        // Once the second run ends, it spreads again.
+        drop(two);
+        std::thread::sleep(PINNING_CHECK + Duration::from_millis(10));
+        one.update(NO_PID, 2.0);
+        assert_eq!(one.fcs_cpu, B + 10);
+        assert!(
+            one.note()
+                .contains("at 2.0 s fcs on cpu 10001 (spread: unclaimed)")
+        );
+    }
+
+    #[test]
+    fn cpu_times_cover_the_allowed_cpus() {
+        let times = cpu_times();
+        for c in allowed_cpus() {
+            let (busy, total) = times[c];
+            assert!(total > 0 && busy <= total, "cpu {c}: {busy} of {total}");
+        }
+    }
 }

@@ -252,7 +252,8 @@ pub struct ProcessesReport {
     pub plant: ProcessExit,
     /// The flight-software process.
     pub fcs: ProcessExit,
-    /// CPU pinning of plant and flight software (realtime), or why there is none.
+    /// CPU pinning of plant and flight software (realtime; lockstep: the placements and moves
+    /// of `process::LockstepPinning`), or why there is none.
     pub pinning: String,
     /// Dead nodes cleaned up after the children exited.
     pub dead_nodes_cleaned: usize,
