@@ -340,7 +340,8 @@ pub struct Summary {
     /// (realtime) no answer within the answer budget.
     pub deadline_misses: u64,
     /// IPC round trip (µs): frame published → command received, minus the controller's own
-    /// step time; none in-process.
+    /// step time and the plant's own work overlapped with the wait (lockstep row writing,
+    /// `ControllerLink::exchange_overlapped`); none in-process.
     pub ipc_round_trip_us: Option<Percentiles>,
     /// Frames without an answer (late, dropped, or after the controller was lost).
     pub unanswered_frames: u64,
