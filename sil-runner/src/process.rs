@@ -731,6 +731,9 @@ pub fn run_processes(
         .and_then(|t| serde_json::from_str(&t).ok());
     let plant_exit = plant.report();
     let fcs_exit = fcs.report();
+    // `wall_time_s` stays the plant's loop time (as in-process), so the real-time factors of the
+    // modes compare the same thing; the runner's spawn-to-exit time goes to `processes`.
+    let loop_timed = plant_summary.is_some();
     let mut summary = match plant_summary {
         Some(s) => s,
         None => {
@@ -759,12 +762,14 @@ pub fn run_processes(
     } else if let Some(e) = transport_error {
         summary.reason = format!("{}; runner transport error: {e}", summary.reason);
     }
-    summary.wall_time_s = wall_time_s;
-    summary.real_time_factor = if wall_time_s > 0.0 {
-        summary.sim_time_s / wall_time_s
-    } else {
-        f64::INFINITY
-    };
+    if !loop_timed {
+        summary.wall_time_s = wall_time_s;
+        summary.real_time_factor = if wall_time_s > 0.0 {
+            summary.sim_time_s / wall_time_s
+        } else {
+            f64::INFINITY
+        };
+    }
     let mut transport = summary.transport.take().unwrap_or_default();
     transport.fcs = fcs_report;
     transport.runner_telemetry = Some(runner_telemetry);
@@ -777,6 +782,7 @@ pub fn run_processes(
         pinning: lockstep_pinning.take().map_or(pinning, |p| p.note()),
         dead_nodes_cleaned: cleaned,
         namespace,
+        runner_wall_time_s: wall_time_s,
     });
     write_summary(&out, &summary)?;
     Ok(summary)

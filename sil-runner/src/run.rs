@@ -259,6 +259,9 @@ pub struct ProcessesReport {
     pub dead_nodes_cleaned: usize,
     /// Result of retiring the namespace ("retired" or the error).
     pub namespace: String,
+    /// Wall time from spawning the children to their exit and the clean-up (s): the loop time
+    /// (`wall_time_s`) plus start-up (spawn, trim, transport set-up) and shut-down.
+    pub runner_wall_time_s: f64,
 }
 
 /// The flight-software process's view of the transport (`fcs_stats.json`).
@@ -318,7 +321,9 @@ pub struct Summary {
     pub reason: String,
     /// Simulated time reached (s).
     pub sim_time_s: f64,
-    /// Wall-clock time of the loop (s).
+    /// Wall-clock time of the plant's stepping loop (s), in every mode (start-up and shut-down
+    /// of the process modes are in `processes.runner_wall_time_s`); the runner's own time when
+    /// the plant wrote no summary.
     pub wall_time_s: f64,
     /// sim_time_s / wall_time_s.
     pub real_time_factor: f64,
