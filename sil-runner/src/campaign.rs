@@ -1288,10 +1288,25 @@ pub fn time_constant_s(series: &[(f64, f64)]) -> Option<f64> {
     None
 }
 
-/// (peak, time of peak, dip after the peak) of h − h_c over t ≥ `after_s`.
-pub fn rise_and_dip(series: &[(f64, f64)], after_s: f64) -> Option<(f64, f64, f64)> {
+/// (peak, time of peak, dip after the peak) of h − h_c over t ≥ `after_s`: the FIRST rise, i.e.
+/// the peak before h − h_c first falls below −`dip_start_m` (the dip has begun), and the minimum
+/// after that peak. A later overshoot on the way back (larger than the first rise in a
+/// well-damped return) is not the paper's rise. Without such a fall the peak is the maximum of
+/// the whole window.
+pub fn rise_and_dip(
+    series: &[(f64, f64)],
+    after_s: f64,
+    dip_start_m: f64,
+) -> Option<(f64, f64, f64)> {
     let w: Vec<_> = series.iter().filter(|(t, _)| *t >= after_s).collect();
-    let &&(tp, peak) = w.iter().max_by(|a, b| a.1.total_cmp(&b.1))?;
+    let end = w
+        .iter()
+        .position(|(_, e)| *e < -dip_start_m)
+        .unwrap_or(w.len());
+    let &&(tp, peak) = w
+        .get(..end.max(1))?
+        .iter()
+        .max_by(|a, b| a.1.total_cmp(&b.1))?;
     let dip = w
         .iter()
         .filter(|(t, _)| *t > tp)
@@ -1447,7 +1462,10 @@ pub fn evaluate(results: &[RunResult]) -> Vec<Row> {
                     "rise >= {} m after {} s, dip below -{} x rise, final |h-h_c| <= {} m",
                     rd.min_rise_m, rd.after_s, rd.min_dip_fraction, rd.final_within_m
                 );
-                match series.as_ref().map(|s| rise_and_dip(s, rd.after_s)) {
+                match series
+                    .as_ref()
+                    .map(|s| rise_and_dip(s, rd.after_s, rd.min_rise_m))
+                {
                     Ok(Some((peak, tp, dip))) => {
                         let last = series.as_ref().ok().and_then(|s| s.last()).map(|p| p.1);
                         let ok = peak >= rd.min_rise_m
@@ -1794,8 +1812,25 @@ mod tests {
             (80.0, -0.08),
             (90.0, 0.0),
         ];
-        let (peak, tp, dip) = rise_and_dip(&s, 50.0).unwrap();
+        let (peak, tp, dip) = rise_and_dip(&s, 50.0, 0.05).unwrap();
         assert_eq!((peak, tp, dip), (0.4, 60.0, -0.08));
+        // The paper's payload drop: a small rise, a deep dip, an overshoot on the way back that
+        // is larger than the first rise. The rise is the first one.
+        let drop = [
+            (49.9, -0.02),
+            (50.5, 0.34),
+            (52.0, 0.13),
+            (55.0, -2.3),
+            (70.0, -10.8),
+            (129.0, 0.43),
+            (200.0, -1.36),
+            (600.0, -0.01),
+        ];
+        let (peak, tp, dip) = rise_and_dip(&drop, 50.0, 0.05).unwrap();
+        assert_eq!((peak, tp, dip), (0.34, 50.5, -10.8));
+        // No fall below the threshold: the maximum of the window.
+        let flat = [(50.0, 0.0), (51.0, 0.2), (52.0, 0.1)];
+        assert_eq!(rise_and_dip(&flat, 50.0, 0.05), Some((0.2, 51.0, 0.1)));
     }
 
     #[test]
