@@ -477,8 +477,9 @@ pub fn prepare(scenario: &Scenario, options: &RunOptions) -> Result<Prepared, Ru
         return Err(RunError::Unsupported {
             key: "vehicle".into(),
             message: format!(
-                "\"{}\": only the seed vehicle \"{SEED_VEHICLE}\" is supported by the stand-in \
-                 plant",
+                "\"{}\": only the seed vehicle \"{SEED_VEHICLE}\" (a file named flying-wing.toml) \
+                 can be flown: the flight software is configured for it \
+                 (fcs_core::vehicle::seed_config), and so is the stand-in plant",
                 scenario.vehicle
             ),
         });
