@@ -6,16 +6,15 @@
 //! free-flying seed vehicle about trim (`sil-plant eig`) with damping added.
 #![allow(clippy::needless_range_loop)]
 
+mod flight_common;
+
 use nalgebra::{Matrix3, Vector3};
 use sil_plant::beam::dynamics::{self, DynamicSettings, Integrator};
 use sil_plant::beam::model::{BeamModel, Boundary, LumpedMass, PointLoad, Section, Segment};
 use sil_plant::beam::physics::{self, BeamState, NoLoads, NodeConfig};
 use sil_plant::beam::{modes, so3, statics};
-use sil_plant::flight::aircraft::{AircraftState, FlexibleAircraft, FlightSettings};
-use sil_plant::flight::model::{AeroOptions, AircraftModel};
-use sil_plant::flight::trim::{TrimSettings, free_flight_initial_state, trim};
 use sil_plant::stability::beam_map::BeamMap;
-use sil_plant::stability::eig::{AircraftModesOptions, LabelledMode, aircraft_modes};
+use sil_plant::stability::eig::LabelledMode;
 use sil_plant::stability::linearize::{LinearizeOptions, eigen_modes, linearize};
 use sil_plant::structure_file::StructureFile;
 use sil_plant::vehicle_file::VehicleFile;
@@ -489,21 +488,7 @@ fn vehicle_modes(beta_s: f64) -> Vec<LabelledMode> {
         1,
     );
     assert_ne!(text, vt);
-    let v = VehicleFile::parse_str(&text, "v.toml").unwrap();
-    let a = AircraftModel::from_vehicle(&v, &AeroOptions::default()).unwrap();
-    let tr = trim(&a, &TrimSettings::default()).unwrap();
-    assert!(tr.converged);
-    let st = AircraftState::from_beam(&a, free_flight_initial_state(&tr), &tr.inputs);
-    let ac = FlexibleAircraft::new(a, FlightSettings::default());
-    aircraft_modes(
-        ac,
-        &st,
-        &tr.inputs,
-        tr.speed_m_s,
-        &AircraftModesOptions::default(),
-    )
-    .unwrap()
-    .modes
+    flight_common::modes_about_trim(&VehicleFile::parse_str(&text, "v.toml").unwrap()).modes
 }
 
 #[test]

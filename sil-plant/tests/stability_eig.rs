@@ -3,10 +3,9 @@
 //! payloads (reference §1.6, P&H 2006); four neutral eigenvalues (three translations, heading; a spiral slower than
 //! 5e-3 1/s merges with them); the eigen-decomposition's residuals.
 
-use sil_plant::flight::aircraft::{AircraftState, FlexibleAircraft, FlightSettings};
-use sil_plant::flight::model::{AeroOptions, AircraftModel};
-use sil_plant::flight::trim::{TrimSettings, free_flight_initial_state, trim};
-use sil_plant::stability::eig::{AircraftModes, AircraftModesOptions, aircraft_modes};
+mod flight_common;
+
+use sil_plant::stability::eig::AircraftModes;
 use sil_plant::vehicle_file::VehicleFile;
 use std::path::PathBuf;
 
@@ -14,20 +13,7 @@ const LB_KG: f64 = 0.45359237;
 
 fn modes(payload_kg: f64) -> AircraftModes {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../vehicles/patil-hodges-2006.toml");
-    let v = VehicleFile::load(&p).unwrap().with_payload_kg(payload_kg);
-    let a = AircraftModel::from_vehicle(&v, &AeroOptions::default()).unwrap();
-    let tr = trim(&a, &TrimSettings::default()).unwrap();
-    assert!(tr.converged);
-    let st = AircraftState::from_beam(&a, free_flight_initial_state(&tr), &tr.inputs);
-    let ac = FlexibleAircraft::new(a, FlightSettings::default());
-    aircraft_modes(
-        ac,
-        &st,
-        &tr.inputs,
-        tr.speed_m_s,
-        &AircraftModesOptions::default(),
-    )
-    .unwrap()
+    flight_common::modes_about_trim(&VehicleFile::load(&p).unwrap().with_payload_kg(payload_kg))
 }
 
 #[test]

@@ -107,19 +107,24 @@ pub fn pin_to_cpu(cpu: Option<usize>) -> String {
     let Some(cpu) = cpu else {
         return "not pinned".into();
     };
+    match set_affinity(0, cpu) {
+        Ok(()) => format!("cpu {cpu}"),
+        Err(e) => format!("pinning to cpu {cpu} failed: {e}"),
+    }
+}
+
+/// Restrict process `pid` (0: the calling process) to `cpu` (`sched_setaffinity`).
+fn set_affinity(pid: libc::pid_t, cpu: usize) -> std::io::Result<()> {
     // SAFETY: as in `allowed_cpus`; the set is fully initialised before the call.
     let rc = unsafe {
         let mut set: libc::cpu_set_t = std::mem::zeroed();
         libc::CPU_SET(cpu, &mut set);
-        libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set)
+        libc::sched_setaffinity(pid, std::mem::size_of::<libc::cpu_set_t>(), &set)
     };
     if rc == 0 {
-        format!("cpu {cpu}")
+        Ok(())
     } else {
-        format!(
-            "pinning to cpu {cpu} failed: {}",
-            std::io::Error::last_os_error()
-        )
+        Err(std::io::Error::last_os_error())
     }
 }
 
@@ -149,15 +154,7 @@ fn try_claim(cpu: usize) -> Option<std::fs::File> {
 
 /// Pin process `pid` to `cpu` (`sched_setaffinity`); `true` on success.
 fn pin_pid(pid: u32, cpu: usize) -> bool {
-    let Ok(pid) = libc::pid_t::try_from(pid) else {
-        return false;
-    };
-    // SAFETY: as in `pin_to_cpu`, for another process of ours.
-    unsafe {
-        let mut set: libc::cpu_set_t = std::mem::zeroed();
-        libc::CPU_SET(cpu, &mut set);
-        libc::sched_setaffinity(pid, std::mem::size_of::<libc::cpu_set_t>(), &set) == 0
-    }
+    libc::pid_t::try_from(pid).is_ok_and(|pid| set_affinity(pid, cpu).is_ok())
 }
 
 /// How often the runner re-decides where the lockstep flight software runs.

@@ -20,16 +20,25 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
-fn campaign(file: &Path, out: &Path) -> Output {
+/// `sil-runner ARGS…` run from the repository root.
+fn sil_runner<I: IntoIterator<Item = S>, S: AsRef<std::ffi::OsStr>>(args: I) -> Output {
     Command::new(env!("CARGO_BIN_EXE_sil-runner"))
         .current_dir(repo())
-        .arg("campaign")
-        .arg(file)
-        .arg("--out")
-        .arg(out)
-        .args(["--jobs", "2"])
+        .args(args)
         .output()
         .unwrap()
+}
+
+fn campaign(file: &Path, out: &Path) -> Output {
+    let s = std::ffi::OsStr::new;
+    sil_runner([
+        s("campaign"),
+        file.as_os_str(),
+        s("--out"),
+        out.as_os_str(),
+        s("--jobs"),
+        s("2"),
+    ])
 }
 
 /// (header, rows) of a CSV without quoted commas in the columns read here.
@@ -575,13 +584,11 @@ fn paper_aeroelastic_campaign_is_the_paper_campaign_on_the_aeroelastic_plant() {
 #[test]
 fn check_names_each_scenarios_plant_mode_and_length() {
     let scen = repo().join("scenarios");
-    let o = Command::new(env!("CARGO_BIN_EXE_sil-runner"))
-        .current_dir(repo())
-        .arg("check")
-        .arg(scen.join("climb-light.toml"))
-        .arg(scen.join("climb-light-deformed.toml"))
-        .output()
-        .unwrap();
+    let o = sil_runner([
+        "check".into(),
+        scen.join("climb-light.toml"),
+        scen.join("climb-light-deformed.toml"),
+    ]);
     assert!(o.status.success(), "{o:?}");
     let text = String::from_utf8_lossy(&o.stdout);
     let lines: Vec<&str> = text.lines().collect();

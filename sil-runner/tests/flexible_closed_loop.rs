@@ -8,12 +8,16 @@
 //! law. Both halves are asserted, so the test fails if the instability comes back or if the
 //! filter stops being what removes it.
 
-use fcs_core::vehicle::{SeedController, seed_config};
+use fcs_core::controller::ControllerConfig;
+use fcs_core::vehicle::{MASS_COUNT, NODE_COUNT, STATION_COUNT, SeedController, seed_config};
 use hal::ActuatorCommand;
 use sil_runner::aeroelastic::FlexiblePlant;
 use sil_runner::plant::Plant;
 use sil_runner::scenario::Scenario;
 use std::path::Path;
+
+/// The seed controller's configuration type (f64).
+type SeedConfig = ControllerConfig<f64, STATION_COUNT, NODE_COUNT, MASS_COUNT>;
 
 struct Flight {
     /// max |ΔT| (N) over 40..60 s.
@@ -27,10 +31,18 @@ struct Flight {
 /// The shipped `scenario` with its controller (rate-filter time constant `tau_s`) and the
 /// flexible plant trimmed for it, 4 plant steps per control period.
 fn setup(scenario: &str, tau_s: f64) -> (Scenario, SeedController<f64>, FlexiblePlant) {
+    setup_with(scenario, |cfg| cfg.rate_filter_time_constant_s = tau_s)
+}
+
+/// As [`setup`], with the seed controller configuration changed by `edit`.
+fn setup_with(
+    scenario: &str,
+    edit: impl FnOnce(&mut SeedConfig),
+) -> (Scenario, SeedController<f64>, FlexiblePlant) {
     std::env::set_current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("..")).unwrap();
     let s = Scenario::load(Path::new(scenario)).unwrap();
     let mut cfg = seed_config::<f64>(s.payload_kg).unwrap();
-    cfg.rate_filter_time_constant_s = tau_s;
+    edit(&mut cfg);
     let ctl = SeedController::<f64>::init(cfg, &s.mission_upload(1)).unwrap();
     let period_ns = (1e9 / s.control_rate_hz).round() as u64;
     let plant = FlexiblePlant::trimmed(
@@ -140,20 +152,9 @@ fn standby_flies_the_trim_of_the_measured_shape() {
 /// 20 s WITHOUT telling the controller. `mass_tau_s` is the mass-estimation time constant (0:
 /// off). Returns (the controller's mass estimate at the end, the true mass, h − h_0 at 120 s).
 fn unannounced_drop(mass_tau_s: f64) -> (Option<f64>, f64, f64) {
-    let seed_tau_s = seed_config::<f64>(181.4)
-        .unwrap()
-        .rate_filter_time_constant_s;
-    let (s, _, mut plant) = setup("scenarios/payload-drop-50.toml", seed_tau_s);
-    let mut cfg = seed_config::<f64>(s.payload_kg).unwrap();
-    cfg.mass_estimator = if mass_tau_s > 0.0 {
-        fcs_core::mass::MassEstimatorConfig {
-            time_constant_s: mass_tau_s,
-            ..fcs_core::mass::MassEstimatorConfig::seed()
-        }
-    } else {
-        fcs_core::mass::MassEstimatorConfig::off()
-    };
-    let mut ctl = SeedController::<f64>::init(cfg, &s.mission_upload(1)).unwrap();
+    let (_, mut ctl, mut plant) = setup_with("scenarios/payload-drop-50.toml", |cfg| {
+        cfg.mass_estimator.time_constant_s = mass_tau_s;
+    });
     let z0 = plant.truth().cg_position_i_m[2];
     let mass0 = ctl.estimator().mean_axis.out.mass_kg;
     let mut dropped = false;

@@ -207,3 +207,24 @@ pub fn flap_thrust_manoeuvre(
     }
     u
 }
+
+/// The free-flight modes of `vehicle` about its straight-and-level trim at the default trim
+/// settings (the `sil-plant eig` computation for the flexible structure).
+pub fn modes_about_trim(vehicle: &VehicleFile) -> sil_plant::stability::eig::AircraftModes {
+    use sil_plant::flight::aircraft::{AircraftState, FlexibleAircraft, FlightSettings};
+    use sil_plant::flight::trim::{TrimSettings, free_flight_initial_state, trim};
+    use sil_plant::stability::eig::{AircraftModesOptions, aircraft_modes};
+    let a = AircraftModel::from_vehicle(vehicle, &AeroOptions::default()).unwrap();
+    let tr = trim(&a, &TrimSettings::default()).unwrap();
+    assert!(tr.converged);
+    let st = AircraftState::from_beam(&a, free_flight_initial_state(&tr), &tr.inputs);
+    let ac = FlexibleAircraft::new(a, FlightSettings::default());
+    aircraft_modes(
+        ac,
+        &st,
+        &tr.inputs,
+        tr.speed_m_s,
+        &AircraftModesOptions::default(),
+    )
+    .unwrap()
+}
