@@ -668,6 +668,13 @@ type = "payload-step"
         }
     }
 
+    /// `text` is refused with exactly one error, at key path `key`.
+    fn assert_only_error_at(text: &str, key: &str) {
+        let err = Scenario::parse(text, "t.toml").unwrap_err();
+        assert_eq!(err.errors.len(), 1, "{err}");
+        assert_eq!(err.errors[0].path, key, "{err}");
+    }
+
     #[test]
     fn bad_mode_or_plant_names_its_key() {
         for (line, key) in [
@@ -675,10 +682,7 @@ type = "payload-step"
             ("plant = 3", "plant"),
             ("mode = \"fast\"", "mode"),
         ] {
-            let text = format!("{MINIMAL}{line}\n{MISSION}");
-            let err = Scenario::parse(&text, "t.toml").unwrap_err();
-            assert_eq!(err.errors.len(), 1, "{err}");
-            assert_eq!(err.errors[0].path, key, "{err}");
+            assert_only_error_at(&format!("{MINIMAL}{line}\n{MISSION}"), key);
         }
     }
 
@@ -696,10 +700,7 @@ type = "payload-step"
             ),
             ("mass_estimate = true", "controller.mass_estimate"),
         ] {
-            let text = format!("{MINIMAL}{MISSION}[controller]\n{line}\n");
-            let err = Scenario::parse(&text, "t.toml").unwrap_err();
-            assert_eq!(err.errors.len(), 1, "{err}");
-            assert_eq!(err.errors[0].path, key, "{err}");
+            assert_only_error_at(&format!("{MINIMAL}{MISSION}[controller]\n{line}\n"), key);
         }
     }
 
