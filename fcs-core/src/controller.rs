@@ -102,6 +102,60 @@ pub enum ConfigError {
     MassEstimator,
 }
 
+impl ConfigError {
+    /// Every error, in the order of [`ConfigError::code`] (codes 1 …), with a detail-free
+    /// representative of the variants that carry one.
+    const TABLE: [(u32, &'static str); 13] = [
+        (1, "geometry or sensor layout invalid"),
+        (2, "strip count is not node count - 1"),
+        (3, "mass model invalid or payload body out of range"),
+        (4, "engine node index out of range"),
+        (5, "onboard model cannot be built from the undeformed shape"),
+        (6, "inversion configuration invalid"),
+        (
+            7,
+            "health, mode, safe-law or allocation configuration invalid",
+        ),
+        (8, "guidance configuration invalid"),
+        (9, "mission field non-finite or out of its physical range"),
+        (10, "mission path invalid"),
+        (
+            11,
+            "level-flight trim of the onboard model did not converge",
+        ),
+        (12, "rate-filter time constant invalid"),
+        (13, "mass-estimator settings invalid"),
+    ];
+
+    /// A small number naming the variant (1 …), for a flight computer to report over its link
+    /// (`hal::BoardReport::refusal_code`); 0 is "no error".
+    pub const fn code(&self) -> u32 {
+        match self {
+            Self::Geometry(_) => 1,
+            Self::StripCount => 2,
+            Self::Mass(_) => 3,
+            Self::EngineNode => 4,
+            Self::Model(_) => 5,
+            Self::Ndi => 6,
+            Self::Supervisor => 7,
+            Self::Guidance => 8,
+            Self::Mission => 9,
+            Self::Path(_) => 10,
+            Self::Trim => 11,
+            Self::RateFilter => 12,
+            Self::MassEstimator => 13,
+        }
+    }
+
+    /// What a [`ConfigError::code`] means ("unknown" for a code no variant has).
+    pub fn describe_code(code: u32) -> &'static str {
+        Self::TABLE
+            .iter()
+            .find(|(c, _)| *c == code)
+            .map_or("unknown refusal code", |(_, d)| d)
+    }
+}
+
 /// What one controller step produced.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepOutput {

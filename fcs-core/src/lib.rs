@@ -21,6 +21,7 @@
 
 pub mod allocation;
 pub mod controller;
+pub mod executive;
 pub mod filter;
 pub mod guidance;
 pub mod health;

@@ -16,7 +16,9 @@
 //! Decoding never panics and never allocates: every byte string yields either a message or a
 //! [`DecodeError`]. Buffers are fixed-size ([`MAX_FRAME_LEN`]).
 
-use crate::messages::{ActuatorCommand, CONTRACT_VERSION, MissionUpload, SensorFrame, Telemetry};
+use crate::messages::{
+    ActuatorCommand, BoardReport, CONTRACT_VERSION, MissionUpload, SensorFrame, Telemetry,
+};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
@@ -47,6 +49,8 @@ pub enum MessageKind {
     MissionUpload = 3,
     /// [`Telemetry`].
     Telemetry = 4,
+    /// [`BoardReport`].
+    BoardReport = 5,
 }
 
 impl MessageKind {
@@ -57,6 +61,7 @@ impl MessageKind {
             2 => Some(Self::ActuatorCommand),
             3 => Some(Self::MissionUpload),
             4 => Some(Self::Telemetry),
+            5 => Some(Self::BoardReport),
             _ => None,
         }
     }
@@ -80,6 +85,9 @@ impl WireMessage for MissionUpload {
 impl WireMessage for Telemetry {
     const KIND: MessageKind = MessageKind::Telemetry;
 }
+impl WireMessage for BoardReport {
+    const KIND: MessageKind = MessageKind::BoardReport;
+}
 
 /// Any message, as decoded from a frame of unknown kind.
 // No heap in no_std: the enum is as large as its largest variant by design.
@@ -94,6 +102,8 @@ pub enum AnyMessage {
     MissionUpload(MissionUpload),
     /// Controller telemetry.
     Telemetry(Telemetry),
+    /// A flight computer's executive report.
+    BoardReport(BoardReport),
 }
 
 /// Why a message could not be encoded.
@@ -251,6 +261,7 @@ pub fn decode_any(frame: &[u8]) -> Result<AnyMessage, DecodeError> {
         Some(MessageKind::ActuatorCommand) => decode_body(body).map(AnyMessage::ActuatorCommand),
         Some(MessageKind::MissionUpload) => decode_body(body).map(AnyMessage::MissionUpload),
         Some(MessageKind::Telemetry) => decode_body(body).map(AnyMessage::Telemetry),
+        Some(MessageKind::BoardReport) => decode_body(body).map(AnyMessage::BoardReport),
         None => Err(DecodeError::UnknownKind { received: kind }),
     }
 }

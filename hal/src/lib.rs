@@ -43,7 +43,7 @@ pub mod traits;
 pub mod transport;
 
 pub use messages::{
-    ActuatorCommand, AirData, ControllerMode, ENGINE_COUNT, Gains, Gnss, MAX_STRAIN_STATIONS,
-    MAX_WAYPOINTS, MissionUpload, PathKind, PathSpec, RootImu, SensorFrame, StrainArray, Telemetry,
-    TurnDirection,
+    ActuatorCommand, AirData, BoardReport, BoardState, ControllerMode, ENGINE_COUNT, Gains, Gnss,
+    MAX_STRAIN_STATIONS, MAX_WAYPOINTS, MissionUpload, PathKind, PathSpec, RootImu, SensorFrame,
+    StrainArray, Telemetry, TurnDirection,
 };

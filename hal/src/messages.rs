@@ -371,6 +371,62 @@ pub struct Telemetry {
     pub step_duration_ns: u32,
 }
 
+/// What the executive of a flight computer (a PIL board or flight hardware) is doing.
+#[cfg_attr(
+    feature = "host",
+    derive(ZeroCopySend),
+    type_name("flexwing::BoardState")
+)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[repr(C)]
+pub enum BoardState {
+    /// Up, waiting for the first mission (the controller is initialised with it).
+    #[default]
+    WaitingForMission,
+    /// The controller is initialised and answers every sensor frame.
+    Running,
+    /// The last mission was refused at initialisation; still waiting for a valid one.
+    MissionRefused,
+}
+
+/// The executive's own figures, sent by a flight computer after initialisation and after every
+/// step: what a processor-in-the-loop run reports about the target (step cost, stack).
+///
+/// Times are in ticks of the board's cycle or timer clock (`clock_hz`): the board does not know
+/// how its clock relates to instructions (on an emulator that is the host's business).
+#[cfg_attr(
+    feature = "host",
+    derive(ZeroCopySend),
+    type_name("flexwing::BoardReport")
+)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[repr(C)]
+pub struct BoardReport {
+    /// `seq` of the sensor frame stepped last (0 before the first).
+    pub answers_seq: u32,
+    /// Executive state.
+    pub state: BoardState,
+    /// Code of the last refusal of a mission or configuration (0: none); the flight software's
+    /// error table names it.
+    pub refusal_code: u32,
+    /// Tick rate of `init_ticks` and `step_ticks` (Hz).
+    pub clock_hz: u32,
+    /// Ticks spent initialising the controller (last initialisation).
+    pub init_ticks: u32,
+    /// Ticks of the last controller step (frame decoded to command ready, no I/O).
+    pub step_ticks: u32,
+    /// Controller steps since initialisation.
+    pub steps: u32,
+    /// Deepest stack use since reset (bytes), measured by painting.
+    pub stack_peak_bytes: u32,
+    /// Size of the stack region (bytes).
+    pub stack_size_bytes: u32,
+    /// Wire frames rejected by the decoder (corrupted, wrong version ...).
+    pub frames_rejected: u32,
+    /// Missions refused since reset (invalid uploads).
+    pub missions_refused: u32,
+}
+
 impl StrainArray {
     /// An empty array (no stations).
     pub const EMPTY: Self = Self {

@@ -3,7 +3,7 @@
 //! directions; what each end sends and accepts is decided by which traits it uses.
 
 use crate::codec::{self, AnyMessage, DecodeError, FrameReceiver, MAX_FRAME_LEN, WireMessage};
-use crate::messages::{ActuatorCommand, MissionUpload, SensorFrame, Telemetry};
+use crate::messages::{ActuatorCommand, BoardReport, MissionUpload, SensorFrame, Telemetry};
 use crate::traits::{ActuatorSink, GroundLink, MonotonicClock, SensorSource};
 
 /// A non-blocking byte stream.
@@ -51,6 +51,7 @@ pub struct SerialLink<S, C> {
     command: Option<ActuatorCommand>,
     mission: Option<MissionUpload>,
     telemetry: Option<Telemetry>,
+    board: Option<BoardReport>,
     /// Statistics since creation.
     pub stats: LinkStats,
 }
@@ -72,6 +73,7 @@ impl<S: ByteStream, C: MonotonicClock> SerialLink<S, C> {
             command: None,
             mission: None,
             telemetry: None,
+            board: None,
             stats: LinkStats::default(),
         }
     }
@@ -97,6 +99,7 @@ impl<S: ByteStream, C: MonotonicClock> SerialLink<S, C> {
                         AnyMessage::ActuatorCommand(m) => put(&mut self.command, m, ow),
                         AnyMessage::MissionUpload(m) => put(&mut self.mission, m, ow),
                         AnyMessage::Telemetry(m) => put(&mut self.telemetry, m, ow),
+                        AnyMessage::BoardReport(m) => put(&mut self.board, m, ow),
                     }
                 }
                 Some(Err(e)) => {
@@ -123,6 +126,12 @@ impl<S: ByteStream, C: MonotonicClock> SerialLink<S, C> {
     ) -> Result<Option<ActuatorCommand>, LinkError<S::Error>> {
         self.poll()?;
         Ok(self.command.take())
+    }
+
+    /// Take a received board report (ground side of the link).
+    pub fn try_recv_board_report(&mut self) -> Result<Option<BoardReport>, LinkError<S::Error>> {
+        self.poll()?;
+        Ok(self.board.take())
     }
 
     /// Take received telemetry (ground side of the link).

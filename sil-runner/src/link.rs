@@ -131,6 +131,10 @@ pub trait ControllerLink {
     }
     /// Publish a ground-truth sample (process modes; lossy, never blocks).
     fn publish_truth(&mut self, _truth: &TruthSample) {}
+    /// What the run measured on the flight processor (PIL only).
+    fn target(&self) -> Option<Result<crate::pil::TargetReport, crate::run::RunError>> {
+        None
+    }
 }
 
 /// The flight controller called directly in the loop's process.

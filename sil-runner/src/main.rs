@@ -12,6 +12,7 @@
 //!   (started by `run`; by hand as described in docs/sil.md).
 
 use clap::{Parser, Subcommand, ValueEnum};
+use sil_runner::pil::Board;
 use sil_runner::run::{Outcome, Precision, RunError, RunOptions, run_scenario};
 use sil_runner::scenario::{Mode, PlantKind, Scenario};
 use std::path::PathBuf;
@@ -25,17 +26,6 @@ use std::process::ExitCode;
 struct Cli {
     #[command(subcommand)]
     command: Command,
-}
-
-/// Pacing on the command line.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum CliMode {
-    /// Plant and controller in one process, no IPC.
-    Inprocess,
-    /// Separate processes over iceoryx2, each plant step waiting for its command.
-    Lockstep,
-    /// Separate processes paced by the wall clock.
-    Realtime,
 }
 
 /// Plant on the command line.
@@ -74,7 +64,7 @@ enum Command {
         out: Option<PathBuf>,
         /// Pacing mode (default: the scenario's `mode`, itself lockstep by default).
         #[arg(long, value_enum)]
-        mode: Option<CliMode>,
+        mode: Option<Mode>,
         /// Override the scenario's end time (s).
         #[arg(long)]
         end_time_s: Option<f64>,
@@ -105,6 +95,12 @@ enum Command {
         /// Simulated seconds flown after losing the flight software before stopping.
         #[arg(long, default_value_t = 5.0)]
         post_failure_s: f64,
+        /// PIL (`--mode pil`): the emulated board.
+        #[arg(long, value_enum, default_value_t = Board::default())]
+        board: Board,
+        /// PIL: the firmware image (default: built from hal/boards/mps2 for the board).
+        #[arg(long)]
+        firmware: Option<PathBuf>,
     },
     /// Child process: the plant (started by `run --mode lockstep|realtime`).
     Plant {
@@ -199,6 +195,8 @@ fn main() -> ExitCode {
             deadlock_guard_s,
             failsafe_after_periods,
             post_failure_s,
+            board,
+            firmware,
         } => {
             let s = match Scenario::load(&scenario) {
                 Ok(s) => s,
@@ -213,12 +211,10 @@ fn main() -> ExitCode {
             let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&name));
             let mut options = RunOptions::for_scenario(&out, &s);
             if let Some(m) = mode {
-                options.mode = match m {
-                    CliMode::Inprocess => Mode::Inprocess,
-                    CliMode::Lockstep => Mode::Lockstep,
-                    CliMode::Realtime => Mode::Realtime,
-                };
+                options.mode = m;
             }
+            options.board = board;
+            options.firmware = firmware;
             options.end_time_s = end_time_s;
             options.substeps = substeps.max(1);
             options.precision = match precision {

@@ -522,6 +522,7 @@ pub fn failed_summary(
         steps: 0,
         control_rate_hz: scenario.control_rate_hz,
         substeps: options.substeps,
+        target: None,
     }
 }
 

@@ -98,6 +98,10 @@ pub struct RunOptions {
     /// The `sil-runner` binary to re-execute as plant and flight software (default: the
     /// current executable; tests set `CARGO_BIN_EXE_sil-runner`).
     pub exe: Option<PathBuf>,
+    /// PIL: the emulated board.
+    pub board: crate::pil::Board,
+    /// PIL: the firmware image (default: built from `hal/boards/mps2` for `board`).
+    pub firmware: Option<PathBuf>,
 }
 
 impl RunOptions {
@@ -120,6 +124,8 @@ impl RunOptions {
             failsafe_after_periods: 10,
             post_failure_s: 5.0,
             exe: None,
+            board: crate::pil::Board::default(),
+            firmware: None,
         }
     }
 
@@ -362,6 +368,9 @@ pub struct Summary {
     pub control_rate_hz: f64,
     /// RK4 sub-steps per control interval.
     pub substeps: usize,
+    /// PIL: what was measured on the emulated flight processor (`None` in the other modes).
+    #[serde(default)]
+    pub target: Option<crate::pil::TargetReport>,
 }
 
 /// The supported vehicle file.
@@ -380,7 +389,44 @@ pub fn run_scenario(
             Precision::F64 => run_inprocess::<f64>(scenario, name, options),
         },
         Mode::Lockstep | Mode::Realtime => crate::process::run_processes(scenario, name, options),
+        Mode::Pil => run_pil(scenario, name, options),
     }
+}
+
+/// PIL: the f32 firmware on the emulated board, in lockstep ([`crate::pil`]).
+fn run_pil(scenario: &Scenario, name: &str, options: &RunOptions) -> Result<Summary, RunError> {
+    if options.precision != Precision::F32 {
+        return Err(RunError::Unsupported {
+            key: "--precision".into(),
+            message: "the firmware flies f32 (f64 does not fit a 50-ms period on a Cortex-M4F)"
+                .into(),
+        });
+    }
+    if scenario
+        .controller
+        .mass_estimation_time_constant_s
+        .is_some()
+    {
+        return Err(RunError::Unsupported {
+            key: "controller.mass_estimation_time_constant_s".into(),
+            message: "the firmware flies the seed controller settings; this key cannot reach \
+                      it yet"
+                .into(),
+        });
+    }
+    let faults = crate::pil::check_faults(&options.faults)?;
+    let mut prep = prepare(scenario, options)?;
+    let firmware = crate::pil::firmware_for(options.board, options.firmware.as_deref())?;
+    let guard = std::time::Duration::from_secs_f64(options.deadlock_guard_s.max(0.01));
+    let mut link = crate::pil::PilLink::start(
+        options.board,
+        &firmware,
+        &options.out_dir,
+        &prep.mission,
+        guard,
+        faults,
+    )?;
+    fly(scenario, name, options, &mut prep, &mut link)
 }
 
 fn run_inprocess<T: Real>(
@@ -916,6 +962,7 @@ pub fn fly(
         steps: recorded,
         control_rate_hz: scenario.control_rate_hz,
         substeps: options.substeps,
+        target: link.target().transpose()?,
     };
     write_summary(&options.out_dir, &summary)?;
     if options.plots {

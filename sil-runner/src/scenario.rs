@@ -19,8 +19,9 @@ pub enum Structure {
     Deformed,
 }
 
-/// Pacing of the plant and flight-software processes.
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq, Default)]
+/// Pacing of the plant and flight-software processes (scenario key `mode`, `sil-runner run
+/// --mode`).
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq, Default, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum Mode {
     /// Each plant step waits for the command answering its sensor frame (deterministic).
@@ -30,6 +31,9 @@ pub enum Mode {
     Realtime,
     /// Plant and controller in one process, no IPC.
     Inprocess,
+    /// Processor in the loop: the flight software as firmware on an emulated Cortex-M board
+    /// (QEMU, `-icount`), reached over its UART; lockstep like [`Mode::Lockstep`].
+    Pil,
 }
 
 /// Which plant flies a scenario (scenario key `plant`, `sil-runner run --plant`, campaign
@@ -73,6 +77,7 @@ impl Mode {
             Self::Lockstep => "lockstep",
             Self::Realtime => "realtime",
             Self::Inprocess => "inprocess",
+            Self::Pil => "pil",
         }
     }
 }

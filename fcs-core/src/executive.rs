@@ -1,0 +1,191 @@
+//! The flight computer's executive: the loop a board runs around the controller, written once
+//! against the `hal` serial link so every board (the PIL emulator boards, flight hardware)
+//! shares it and the host can test it.
+//!
+//! Protocol on the link (one [`SerialLink`] carries every message both ways):
+//!
+//! ```text
+//! ground ─► MissionUpload            the first one initialises the controller
+//! board  ─► BoardReport              Running (init_ticks), or MissionRefused (refusal_code)
+//! ground ─► [MissionUpload] SensorFrame k
+//! board  ─► Telemetry k, BoardReport k, ActuatorCommand k      (the command last)
+//! ```
+//!
+//! A mission received before a frame is applied before that frame is stepped (the serial
+//! stream keeps the order, so the result is deterministic). Frames that are not newer than the
+//! last stepped one are ignored. The command goes last so a ground side woken by it finds the
+//! telemetry and the report of the same step already there.
+//!
+//! The board supplies a tick counter ([`TickCounter`]) and a stack probe ([`StackProbe`]); the
+//! executive measures the controller's init and step in ticks and reports them with the stack
+//! peak in a [`BoardReport`] after every step (`docs/porting.md`).
+
+use crate::controller::ConfigError;
+use crate::vehicle::{SeedController, seed_config};
+use hal::serial::{ByteStream, LinkError, SerialLink};
+use hal::traits::{ActuatorSink, GroundLink, MonotonicClock, SensorSource};
+use hal::{BoardReport, BoardState, MissionUpload};
+
+/// A free-running tick counter of the board (cycle counter, SysTick, a hardware timer).
+pub trait TickCounter {
+    /// A reading of the counter.
+    type Mark: Copy;
+    /// Read the counter now.
+    fn mark(&self) -> Self::Mark;
+    /// Ticks from `since` to now (correct for intervals shorter than the counter's wrap).
+    fn ticks_since(&self, since: Self::Mark) -> u32;
+    /// Tick rate (Hz).
+    fn hz(&self) -> u32;
+}
+
+/// Measures the deepest stack use since reset (e.g. by painting the stack at reset).
+pub trait StackProbe {
+    /// Deepest stack use so far (bytes).
+    fn peak_bytes(&mut self) -> u32;
+    /// Size of the stack region (bytes).
+    fn size_bytes(&self) -> u32;
+}
+
+/// What one [`Executive::service`] call did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Serviced {
+    /// Nothing was waiting.
+    Idle,
+    /// A first mission initialised the controller.
+    Initialised,
+    /// A mission was refused (at initialisation or as a replacement).
+    Refused(u32),
+    /// One sensor frame was stepped and answered.
+    Stepped,
+}
+
+/// The executive's state around one f32 seed controller.
+pub struct Executive<'c, K: TickCounter, P: StackProbe> {
+    controller: &'c mut Option<SeedController<f32>>,
+    counter: K,
+    probe: P,
+    report: BoardReport,
+    mission_id: u32,
+    last_seq: Option<u32>,
+}
+
+impl<'c, K: TickCounter, P: StackProbe> Executive<'c, K, P> {
+    /// An executive that builds the controller in `controller` (static storage on a board, so
+    /// the 20-KB controller never lives on the stack) when the first mission arrives.
+    pub fn new(controller: &'c mut Option<SeedController<f32>>, counter: K, probe: P) -> Self {
+        *controller = None;
+        let report = BoardReport {
+            clock_hz: counter.hz(),
+            stack_size_bytes: probe.size_bytes(),
+            ..BoardReport::default()
+        };
+        Self {
+            controller,
+            counter,
+            probe,
+            report,
+            mission_id: 0,
+            last_seq: None,
+        }
+    }
+
+    /// The latest report (also sent over the link).
+    pub fn report(&self) -> &BoardReport {
+        &self.report
+    }
+
+    /// Serve the link once: initialise on the first mission, apply replacement missions, step
+    /// a waiting sensor frame and answer it. Never blocks; a board calls it in its main loop.
+    pub fn service<S: ByteStream, C: MonotonicClock>(
+        &mut self,
+        link: &mut SerialLink<S, C>,
+    ) -> Result<Serviced, LinkError<S::Error>> {
+        let mission = link.try_recv_mission()?;
+        self.report.frames_rejected = u32::try_from(link.stats.frames_rejected).unwrap_or(u32::MAX);
+        if self.controller.is_none() {
+            // Frames before the first valid mission are dropped: there is nothing to fly.
+            let _ = link.try_recv_sensor_frame()?;
+            let Some(mission) = mission else {
+                return Ok(Serviced::Idle);
+            };
+            let outcome = self.initialise(&mission);
+            link.send(&self.report)?;
+            return Ok(outcome);
+        }
+        let mut outcome = Serviced::Idle;
+        if let Some(m) = mission
+            && m.mission_id != self.mission_id
+            && let Some(ctl) = self.controller.as_mut()
+        {
+            match ctl.upload_mission(&m) {
+                Ok(()) => self.mission_id = m.mission_id,
+                Err(e) => {
+                    self.refuse(e);
+                    outcome = Serviced::Refused(e.code());
+                }
+            }
+        }
+        let Some(frame) = link.try_recv_sensor_frame()? else {
+            return Ok(outcome);
+        };
+        if let Some(last) = self.last_seq
+            && frame.seq.wrapping_sub(last).wrapping_sub(1) >= 1 << 31
+        {
+            return Ok(outcome);
+        }
+        let Some(ctl) = self.controller.as_mut() else {
+            return Ok(outcome);
+        };
+        self.last_seq = Some(frame.seq);
+        let t0 = self.counter.mark();
+        let out = ctl.step(&frame);
+        let ticks = self.counter.ticks_since(t0);
+        let mut telemetry = out.telemetry;
+        telemetry.step_duration_ns = ticks_to_ns(ticks, self.report.clock_hz);
+        self.report.answers_seq = frame.seq;
+        self.report.step_ticks = ticks;
+        self.report.steps = self.report.steps.saturating_add(1);
+        self.report.stack_peak_bytes = self.probe.peak_bytes();
+        link.send_telemetry(&telemetry)?;
+        link.send(&self.report)?;
+        link.send_actuator_command(&out.command)?;
+        Ok(Serviced::Stepped)
+    }
+
+    fn initialise(&mut self, mission: &MissionUpload) -> Serviced {
+        let t0 = self.counter.mark();
+        let result = seed_config::<f32>(mission.payload_mass_kg)
+            .and_then(|cfg| SeedController::init(cfg, mission));
+        let ticks = self.counter.ticks_since(t0);
+        match result {
+            Ok(c) => {
+                *self.controller = Some(c);
+                self.mission_id = mission.mission_id;
+                self.report.state = BoardState::Running;
+                self.report.init_ticks = ticks;
+                self.report.stack_peak_bytes = self.probe.peak_bytes();
+                Serviced::Initialised
+            }
+            Err(e) => {
+                self.refuse(e);
+                self.report.state = BoardState::MissionRefused;
+                self.report.stack_peak_bytes = self.probe.peak_bytes();
+                Serviced::Refused(e.code())
+            }
+        }
+    }
+
+    fn refuse(&mut self, e: ConfigError) {
+        self.report.refusal_code = e.code();
+        self.report.missions_refused = self.report.missions_refused.saturating_add(1);
+    }
+}
+
+/// `ticks` of a `hz` clock in ns, saturating (0 for a clock without a rate).
+fn ticks_to_ns(ticks: u32, hz: u32) -> u32 {
+    if hz == 0 {
+        return 0;
+    }
+    let ns = u64::from(ticks) * 1_000_000_000 / u64::from(hz);
+    u32::try_from(ns).unwrap_or(u32::MAX)
+}
