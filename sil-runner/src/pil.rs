@@ -42,6 +42,8 @@ pub enum Board {
     Mps2An500,
 }
 
+/// Wall-clock bound on the emulator's start-up up to the board's first report.
+const STARTUP_GUARD: Duration = Duration::from_secs(30);
 /// QEMU's `-icount` shift: 2^0 ns of virtual time per instruction.
 const ICOUNT_SHIFT: u32 = 0;
 /// Core clock of the MPS2 images as QEMU models them (Hz): SysTick's tick rate.
@@ -201,6 +203,7 @@ pub fn firmware_for(board: Board, explicit: Option<&Path>) -> Result<PathBuf, Ru
             )))
         };
     }
+    ensure_thumb_target();
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let status = Command::new(&cargo)
         .args([
@@ -227,6 +230,29 @@ pub fn firmware_for(board: Board, explicit: Option<&Path>) -> Result<PathBuf, Ru
         )));
     }
     Ok(elf)
+}
+
+/// The firmware's Rust target, added with rustup when it is missing (what a user would type
+/// anyway; a toolchain without rustup gets the build error and its advice instead).
+fn ensure_thumb_target() {
+    const TARGET: &str = "thumbv7em-none-eabihf";
+    let installed = Command::new("rustup")
+        .args(["target", "list", "--installed"])
+        .output();
+    let Ok(out) = installed else {
+        return;
+    };
+    if String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .any(|l| l.trim() == TARGET)
+    {
+        return;
+    }
+    eprintln!("pil: adding the firmware's Rust target: rustup target add {TARGET}");
+    let _ = Command::new("rustup")
+        .args(["target", "add", TARGET])
+        .stdout(Stdio::null())
+        .status();
 }
 
 /// The emulator binary, or how to get it.
@@ -385,9 +411,12 @@ impl PilLink {
         };
         link.send(mission)
             .map_err(|e| RunError::Setup(format!("sending the mission to the board: {e}")))?;
-        let t0 = Instant::now();
+        // Start-up (emulator launch, reset, the controller's init) has its own bound: a short
+        // deadlock guard for the steps must not fail a slow start on a loaded machine.
+        let startup = guard.max(STARTUP_GUARD);
+        let deadline = Instant::now() + startup;
         loop {
-            match link.next_message(t0 + guard) {
+            match link.next_message(deadline, startup) {
                 Ok(AnyMessage::BoardReport(r)) => match r.state {
                     BoardState::Running => return Ok(link),
                     BoardState::MissionRefused => {
@@ -424,8 +453,13 @@ impl PilLink {
             .map_err(|_| "the emulator's UART is closed (its writer stopped)".to_string())
     }
 
-    /// The next decoded message before `deadline`, or why there is none.
-    fn next_message(&mut self, deadline: Instant) -> Result<AnyMessage, LostCause> {
+    /// The next decoded message before `deadline` (`bound` after the wait began), or why
+    /// there is none.
+    fn next_message(
+        &mut self,
+        deadline: Instant,
+        bound: Duration,
+    ) -> Result<AnyMessage, LostCause> {
         if let Some(g) = &self.gone {
             return Err(LostCause::Gone(g.clone()));
         }
@@ -452,7 +486,7 @@ impl PilLink {
                         return Err(LostCause::Silent(format!(
                             "the emulator ({}) sent no answer for {:.1} s (wall-clock guard)",
                             self.board.machine(),
-                            self.guard.as_secs_f64()
+                            bound.as_secs_f64()
                         )));
                     }
                 }
@@ -597,7 +631,7 @@ impl ControllerLink for PilLink {
         }
         let deadline = Instant::now() + self.guard;
         loop {
-            match self.next_message(deadline) {
+            match self.next_message(deadline, self.guard) {
                 Ok(AnyMessage::Telemetry(t)) => self.telemetry = Some(t),
                 Ok(AnyMessage::ActuatorCommand(c)) if c.answers_seq == frame.seq => {
                     return self.answer(c, frame.seq);
