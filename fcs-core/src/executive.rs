@@ -152,6 +152,7 @@ impl<'c, K: TickCounter, P: StackProbe> Executive<'c, K, P> {
         Ok(Serviced::Stepped)
     }
 
+    #[inline(never)]
     fn initialise(&mut self, mission: &MissionUpload) -> Serviced {
         let t0 = self.counter.mark();
         let result = seed_config::<f32>(mission.payload_mass_kg)

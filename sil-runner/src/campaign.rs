@@ -20,7 +20,7 @@
 //! outcome did not match.
 
 use crate::run::plant_identity;
-use crate::scenario::{PlantKind, Scenario, Structure};
+use crate::scenario::{Mode, PlantKind, Scenario, Structure};
 use serde::Deserialize;
 use serde_json::Value;
 use sil_plant::strict_toml::{self, FieldError, FileErrors, Validate, Validator};
@@ -51,28 +51,6 @@ pub struct CampaignArgs {
 // ---------------------------------------------------------------------------------------------
 // File schema
 // ---------------------------------------------------------------------------------------------
-
-/// Pacing mode passed to the child (`--mode`).
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum CampaignMode {
-    /// `--mode inprocess`.
-    Inprocess,
-    /// `--mode lockstep`.
-    Lockstep,
-    /// `--mode realtime`.
-    Realtime,
-}
-
-impl CampaignMode {
-    fn arg(self) -> &'static str {
-        match self {
-            Self::Inprocess => "inprocess",
-            Self::Lockstep => "lockstep",
-            Self::Realtime => "realtime",
-        }
-    }
-}
 
 /// Controller precision passed to the child (`--precision`).
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
@@ -221,7 +199,7 @@ pub struct Expect {
 #[derive(Clone, Debug, Deserialize, PartialEq, Default)]
 pub struct Defaults {
     /// Pacing mode (default: each scenario's `mode`).
-    pub mode: Option<CampaignMode>,
+    pub mode: Option<Mode>,
     /// Plant (`--plant`; default: each scenario's `plant`).
     pub plant: Option<PlantKind>,
     /// Controller precision (default: the runner's, f32).
@@ -255,7 +233,7 @@ pub struct RunEntry {
     /// Initial root position (m, inertial).
     pub initial_position_i_m: Option<[f64; 3]>,
     /// Pacing mode.
-    pub mode: Option<CampaignMode>,
+    pub mode: Option<Mode>,
     /// Plant (`--plant`).
     pub plant: Option<PlantKind>,
     /// Controller precision.
@@ -288,7 +266,7 @@ pub struct MatrixEntry {
     /// Plant axis (`--plant`; one value = every run of the matrix on that plant).
     pub plant: Option<Vec<PlantKind>>,
     /// Pacing mode of every run of the matrix.
-    pub mode: Option<CampaignMode>,
+    pub mode: Option<Mode>,
     /// Controller precision of every run of the matrix.
     pub precision: Option<CampaignPrecision>,
     /// Plots for every run of the matrix.
@@ -491,7 +469,7 @@ pub struct Job {
     /// `--end-time-s`.
     pub end_time_s: Option<f64>,
     /// `--mode`.
-    pub mode: Option<CampaignMode>,
+    pub mode: Option<Mode>,
     /// `--plant` (`None`: the scenario's own `plant`).
     pub plant: Option<PlantKind>,
     /// The plant this run is configured to fly, as `summary.json` names it (`plant` of
@@ -757,7 +735,7 @@ pub fn parse_campaign(text: &str, path: &Path) -> Result<Campaign, FileErrors> {
                 j.plant_configured = plant_identity(j.plant.unwrap_or(s.plant), structure)
                     .0
                     .to_string();
-                j.mode_configured = j.mode.map_or(s.mode.key(), CampaignMode::arg).to_string();
+                j.mode_configured = j.mode.map_or(s.mode.key(), Mode::key).to_string();
                 if !j.overrides.is_empty()
                     && let Err(m) = derived_scenario_text(&j.scenario, &j.overrides)
                 {
@@ -1020,7 +998,7 @@ fn run_one(exe: &Path, job: &Job, out: &Path) -> RunResult {
         dir.display().to_string(),
     ];
     if let Some(m) = job.mode {
-        args.extend(["--mode".into(), m.arg().into()]);
+        args.extend(["--mode".into(), m.key().into()]);
     }
     if let Some(p) = job.plant {
         args.extend(["--plant".into(), p.key().into()]);

@@ -603,3 +603,30 @@ fn check_names_each_scenarios_plant_mode_and_length() {
         "{text}"
     );
 }
+
+#[test]
+fn pil_campaign_flies_paper_aeroelastic_runs_on_the_emulated_board() {
+    use sil_runner::campaign::load_campaign;
+    use sil_runner::scenario::Mode;
+    let dir = repo().join("scenarios/campaigns");
+    let pil = load_campaign(&dir.join("pil.toml")).unwrap();
+    let aero = load_campaign(&dir.join("paper-aeroelastic.toml")).unwrap();
+    assert_eq!(pil.jobs.len(), 2);
+    for j in &pil.jobs {
+        assert_eq!(
+            (j.mode, j.mode_configured.as_str()),
+            (Some(Mode::Pil), "pil")
+        );
+        // The same bits as the host: the same expectations as the aeroelastic campaign's run
+        // of the same scenario, at full length.
+        // (Less the comparison with payload-drop-25, which the PIL campaign does not fly.)
+        let a = aero.jobs.iter().find(|a| a.name == j.name).unwrap();
+        let mut want = a.expect.clone();
+        want.transient_larger_than = None;
+        assert_eq!((&j.scenario, &j.expect), (&a.scenario, &want), "{}", j.name);
+        assert_eq!(
+            (j.end_time_s, &j.plant_configured),
+            (None, &a.plant_configured)
+        );
+    }
+}
