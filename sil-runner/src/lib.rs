@@ -7,6 +7,7 @@ pub mod aeroelastic;
 pub mod campaign;
 pub mod faults;
 pub mod link;
+pub mod onboard;
 pub mod pil;
 pub mod plant;
 pub mod plots;

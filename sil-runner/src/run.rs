@@ -514,22 +514,34 @@ pub struct Prepared {
     pub end_time_s: f64,
 }
 
+/// The scenario's vehicle file describes the vehicle the flight software is configured for
+/// ([`crate::onboard::seed_vehicle_differences`]), whatever the file's name.
+fn check_vehicle(scenario: &Scenario) -> Result<(), RunError> {
+    let path = Path::new(&scenario.vehicle);
+    let v =
+        sil_plant::vehicle_file::VehicleFile::load(path).map_err(|e| RunError::Unsupported {
+            key: "vehicle".into(),
+            message: format!("\"{}\": {e}", scenario.vehicle),
+        })?;
+    let d = crate::onboard::seed_vehicle_differences(&v);
+    if d.is_empty() {
+        return Ok(());
+    }
+    Err(RunError::Unsupported {
+        key: "vehicle".into(),
+        message: format!(
+            "\"{}\" is not the vehicle the flight software is configured for (the seed \
+             vehicle, {SEED_VEHICLE}; fcs_core::vehicle::seed_config), and so is the stand-in \
+             plant; it differs in: {}",
+            scenario.vehicle,
+            d.join("; ")
+        ),
+    })
+}
+
 /// Check what the plant and controller can fly, build the plant and the initial mission.
 pub fn prepare(scenario: &Scenario, options: &RunOptions) -> Result<Prepared, RunError> {
-    let vehicle_ok = Path::new(&scenario.vehicle)
-        .file_name()
-        .is_some_and(|f| f == "flying-wing.toml");
-    if !vehicle_ok {
-        return Err(RunError::Unsupported {
-            key: "vehicle".into(),
-            message: format!(
-                "\"{}\": only the seed vehicle \"{SEED_VEHICLE}\" (a file named flying-wing.toml) \
-                 can be flown: the flight software is configured for it \
-                 (fcs_core::vehicle::seed_config), and so is the stand-in plant",
-                scenario.vehicle
-            ),
-        });
-    }
+    check_vehicle(scenario)?;
     if (scenario.air_density_kg_m3 - 1.225).abs() > 1e-9 {
         return Err(RunError::Unsupported {
             key: "air_density_kg_m3".into(),

@@ -267,7 +267,8 @@ pub struct ControllerFile {
 pub struct Scenario {
     /// One-line description (shown in summaries and plot titles).
     pub title: String,
-    /// Vehicle file, relative to the repository root (`vehicles/flying-wing.toml`).
+    /// Vehicle file, relative to the working directory (the repository root for the shipped
+    /// scenarios: `vehicles/flying-wing.toml`).
     pub vehicle: String,
     /// Payload at the start (kg); the paper's light case is 45.35, heavy 181.4.
     pub payload_kg: f64,

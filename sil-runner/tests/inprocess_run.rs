@@ -13,6 +13,16 @@ fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
+/// A shipped scenario's text with its vehicle path made absolute (scenario vehicle paths are
+/// relative to the repository root, and tests run in the crate's directory).
+fn read_scenario(path: PathBuf) -> std::io::Result<String> {
+    let vehicle = repo().join("vehicles/flying-wing.toml");
+    Ok(std::fs::read_to_string(path)?.replace(
+        "\"vehicles/flying-wing.toml\"",
+        &format!("{:?}", vehicle.to_str().unwrap()),
+    ))
+}
+
 /// A fresh, empty scratch directory unique to this process and test.
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("sil-runner-test-{}-{name}", std::process::id()));
@@ -54,7 +64,11 @@ fn column(h: &[String], name: &str) -> usize {
 
 #[test]
 fn climb_follows_the_first_order_altitude_law() {
-    let mut s = Scenario::load(&repo().join("scenarios/climb-light.toml")).unwrap();
+    let mut s = Scenario::parse(
+        &read_scenario(repo().join("scenarios/climb-light.toml")).unwrap(),
+        "climb-light.toml",
+    )
+    .unwrap();
     s.end_time_s = 120.0;
     let out = scratch("climb");
     let mut opts = quiet(&out);
@@ -124,7 +138,7 @@ fn climb_follows_the_first_order_altitude_law() {
 
 /// A short scenario with seeded sensor noise on every channel.
 fn noisy(seed: u64) -> Scenario {
-    let text = std::fs::read_to_string(repo().join("scenarios/climb-light.toml")).unwrap();
+    let text = read_scenario(repo().join("scenarios/climb-light.toml")).unwrap();
     let text = text.replace("end_time_s = 600.0", "end_time_s = 20.0")
         + &format!(
             "\n[sensors]\nseed = {seed}\ncurvature_noise_per_m = 1e-5\ngyro_noise_rad_s = 1e-4\n\
@@ -162,7 +176,7 @@ fn runs_are_deterministic_to_the_byte() {
 fn bad_input_exits_with_code_2_and_names_the_key() {
     let dir = scratch("bad");
     let bad = dir.join("bad.toml");
-    let text = std::fs::read_to_string(repo().join("scenarios/climb-light.toml"))
+    let text = read_scenario(repo().join("scenarios/climb-light.toml"))
         .unwrap()
         .replace("lh_m = 1219.0", "lh_m = -3.0");
     std::fs::write(&bad, text).unwrap();
@@ -179,7 +193,7 @@ fn bad_input_exits_with_code_2_and_names_the_key() {
 
     // An unknown vehicle is refused with its key.
     let other = dir.join("other.toml");
-    let text = std::fs::read_to_string(repo().join("scenarios/climb-light.toml"))
+    let text = read_scenario(repo().join("scenarios/climb-light.toml"))
         .unwrap()
         .replace("vehicles/flying-wing.toml", "vehicles/glider.toml");
     std::fs::write(&other, text).unwrap();
@@ -199,7 +213,7 @@ fn a_diverging_plant_stops_with_its_time_and_cause_and_keeps_its_rows() {
     let dir = scratch("diverge");
     let file = dir.join("absurd.toml");
     // A 10-tonne payload appears at t = 5 s: the wing (≈ 700 kg) cannot carry it and falls.
-    let text = std::fs::read_to_string(repo().join("scenarios/climb-light.toml"))
+    let text = read_scenario(repo().join("scenarios/climb-light.toml"))
         .unwrap()
         .replace("end_time_s = 600.0", "end_time_s = 120.0")
         + "\n[[events]]\ntime_s = 5.0\ntype = \"payload-step\"\npayload_kg = 10000.0\n\
@@ -254,7 +268,11 @@ fn a_diverging_plant_stops_with_its_time_and_cause_and_keeps_its_rows() {
 
 #[test]
 fn the_summary_has_every_documented_key() {
-    let mut s = Scenario::load(&repo().join("scenarios/circle-6096-light.toml")).unwrap();
+    let mut s = Scenario::parse(
+        &read_scenario(repo().join("scenarios/circle-6096-light.toml")).unwrap(),
+        "circle-6096-light.toml",
+    )
+    .unwrap();
     s.end_time_s = 10.0;
     let out = scratch("keys");
     run_scenario(&s, "circle-6096-light", &quiet(&out)).unwrap();
@@ -305,7 +323,11 @@ fn the_summary_has_every_documented_key() {
 #[test]
 fn a_circle_entered_from_off_the_path_is_captured_where_commanded() {
     // Start at (0, −1219), 234.7 m outside the R = 3048 m circle centred at (3048, 0).
-    let mut s = Scenario::load(&repo().join("scenarios/circle-3048-early.toml")).unwrap();
+    let mut s = Scenario::parse(
+        &read_scenario(repo().join("scenarios/circle-3048-early.toml")).unwrap(),
+        "circle-3048-early.toml",
+    )
+    .unwrap();
     s.end_time_s = 600.0;
     let out = scratch("early");
     let sum = run_scenario(&s, "circle-3048-early", &quiet(&out)).unwrap();
@@ -357,7 +379,7 @@ fn run_cli(file: &Path, out: &Path, args: &[&str]) -> serde_json::Value {
 #[test]
 fn the_scenario_picks_mode_and_plant_unless_the_command_line_overrides() {
     let dir = scratch("mode-plant");
-    let base = std::fs::read_to_string(repo().join("scenarios/climb-light-deformed.toml"))
+    let base = read_scenario(repo().join("scenarios/climb-light-deformed.toml"))
         .unwrap()
         .replace("end_time_s = 600.0", "end_time_s = 1.0");
     let write = |name: &str, keys: &str| {
@@ -409,5 +431,70 @@ fn the_scenario_picks_mode_and_plant_unless_the_command_line_overrides() {
     assert!(svg("aero").contains("[aeroelastic-deformed plant]"));
     assert!(svg("aero-standin").contains("[stand-in rigid plant]"));
     assert!(!svg("aero").contains("stand-in"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_vehicle_is_flown_by_its_numbers_not_its_name() {
+    let dir = scratch("vehicle-numbers");
+    let exe = env!("CARGO_BIN_EXE_sil-runner");
+    let scenario_for = |vehicle: &Path, name: &str| {
+        let shipped = repo().join("scenarios/climb-light.toml");
+        let text = std::fs::read_to_string(shipped)
+            .unwrap()
+            .replace("end_time_s = 600.0", "end_time_s = 1.0")
+            .replace(
+                "\"vehicles/flying-wing.toml\"",
+                &format!("{:?}", vehicle.to_str().unwrap()),
+            );
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let run = |scenario: &Path| {
+        Command::new(exe)
+            .args([
+                "run",
+                scenario.to_str().unwrap(),
+                "--no-plots",
+                "--mode",
+                "inprocess",
+            ])
+            .arg("--out")
+            .arg(dir.join("out"))
+            .output()
+            .unwrap()
+    };
+    // The seed vehicle's numbers under another name fly.
+    let copy = dir.join("my-wing.toml");
+    std::fs::copy(repo().join("vehicles/flying-wing.toml"), &copy).unwrap();
+    let o = run(&scenario_for(&copy, "copy.toml"));
+    assert!(o.status.success(), "{o:?}");
+    // A file named flying-wing.toml with another aircraft's numbers does not.
+    let other = dir.join("flying-wing.toml");
+    let text = std::fs::read_to_string(repo().join("vehicles/flying-wing.toml")).unwrap();
+    std::fs::write(
+        &other,
+        text.replace("max_thrust_n = 200.0", "max_thrust_n = 1e12"),
+    )
+    .unwrap();
+    let o = run(&scenario_for(&other, "renamed.toml"));
+    assert_eq!(o.status.code(), Some(2), "{o:?}");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("engines[4].max_thrust_n: 1000000000000 in the file"),
+        "{err}"
+    );
+    // The P&H 2006 vehicle (pods, hung payload) is another aircraft for the flight software.
+    let o = run(&scenario_for(
+        &repo().join("vehicles/patil-hodges-2006.toml"),
+        "ph.toml",
+    ));
+    assert_eq!(o.status.code(), Some(2), "{o:?}");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("pod count (pods): 3 in the file, 0 on board"),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -20,6 +20,16 @@ fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
+/// A shipped scenario's text with its vehicle path made absolute (scenario vehicle paths are
+/// relative to the repository root, and tests run in the crate's directory).
+fn read_scenario(path: PathBuf) -> std::io::Result<String> {
+    let vehicle = repo().join("vehicles/flying-wing.toml");
+    Ok(std::fs::read_to_string(path)?.replace(
+        "\"vehicles/flying-wing.toml\"",
+        &format!("{:?}", vehicle.to_str().unwrap()),
+    ))
+}
+
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("sil-proc-test-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -31,7 +41,7 @@ fn scratch(name: &str) -> PathBuf {
 /// t = 10 s (or half the run) that is re-uploaded to the controller (a mission sent by the
 /// plant mid-run).
 fn scenario_text(end_s: f64) -> String {
-    let text = std::fs::read_to_string(repo().join("scenarios/climb-light.toml")).unwrap();
+    let text = read_scenario(repo().join("scenarios/climb-light.toml")).unwrap();
     text.replace("end_time_s = 600.0", &format!("end_time_s = {end_s:?}"))
         + &format!("\n[[events]]\ntime_s = {:?}\n", (0.5 * end_s).min(10.0))
         + "type = \"payload-step\"\npayload_kg = 40.0\n\
