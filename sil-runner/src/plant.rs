@@ -13,7 +13,32 @@
 use crate::standin::{PLANT_NAME, StandinPlant};
 use hal::{ActuatorCommand, SensorFrame};
 
-pub use crate::standin::Truth;
+/// Ground truth of a plant at one instant (recorded, never sent to the flight software).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Truth {
+    /// Simulated time (s).
+    pub time_s: f64,
+    /// cg position, inertial (m); Z = altitude.
+    pub cg_position_i_m: [f64; 3],
+    /// Root (reference-line centre) position, inertial (m).
+    pub root_position_i_m: [f64; 3],
+    /// 3-1-2 Euler angles of the mean axes (ψ, θ, φ) (rad). The flexible aeroelastic plant
+    /// reports its root frame's (it defines no mean-axis orientation).
+    pub euler_mi_rad: [f64; 3],
+    /// cg velocity, inertial (m/s).
+    pub cg_velocity_i_m_s: [f64; 3],
+    /// cg velocity, MA components (m/s).
+    pub cg_velocity_ma_m_s: [f64; 3],
+    /// Angular velocity Ω_M, MA components (rad/s). The flexible aeroelastic plant reports the
+    /// Tisserand mean-axis rate J_cg⁻¹ H_cg (paper Eq. 13) in root-frame components.
+    pub omega_ma_rad_s: [f64; 3],
+    /// Airspeed of the cg (m/s).
+    pub airspeed_m_s: f64,
+    /// Angle of attack of the cg motion, atan2(−v3, v2) in MA (rad).
+    pub alpha_rad: f64,
+    /// Total mass (kg).
+    pub mass_kg: f64,
+}
 
 /// Why a plant could not go on (the loop reports it with the simulated time).
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -5,8 +5,8 @@
 //! needs no font files. Every plot title names the plant flown (`[stand-in rigid plant]`,
 //! `[aeroelastic-flexible plant]`, `[aeroelastic-deformed plant]`).
 
+use crate::plant::Truth;
 use crate::scenario::{PathType, Scenario};
-use crate::standin::Truth;
 use hal::ActuatorCommand;
 use plotters::prelude::*;
 use std::path::Path;

@@ -3,7 +3,7 @@
 //! good step). Only simulated quantities are written (no wall-clock values), so the same
 //! scenario gives byte-identical files. Numbers use Rust's shortest round-trip formatting.
 
-use crate::standin::Truth;
+use crate::plant::Truth;
 use fcs_core::vehicle::STATION_COUNT;
 use hal::{ActuatorCommand, ControllerMode, SensorFrame, Telemetry};
 use std::fs::File;

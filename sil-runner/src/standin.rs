@@ -23,6 +23,7 @@
 //!   payload while the motion of the structure stays continuous (root position, attitude, and
 //!   the velocity field of the wing are unchanged; the cg moves, so V_cg picks up Ω × Δr).
 
+use crate::plant::Truth;
 use fcs_core::kinematics::{
     Euler312, c1, dcm_from_euler_312, euler_312_from_dcm, euler_rates_from_omega,
     quaternion_from_dcm,
@@ -218,33 +219,6 @@ fn state_is_finite(s: &RigidBodyState<f64>) -> bool {
         && [s.euler.psi_rad, s.euler.theta_rad, s.euler.phi_rad]
             .iter()
             .all(|x| x.is_finite())
-}
-
-/// Truth outputs of the stand-in at one instant.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Truth {
-    /// Simulated time (s).
-    pub time_s: f64,
-    /// cg position, inertial (m); Z = altitude.
-    pub cg_position_i_m: [f64; 3],
-    /// Root (reference-line centre) position, inertial (m).
-    pub root_position_i_m: [f64; 3],
-    /// 3-1-2 Euler angles of the mean axes (ψ, θ, φ) (rad). The flexible aeroelastic plant
-    /// reports its root frame's (it defines no mean-axis orientation).
-    pub euler_mi_rad: [f64; 3],
-    /// cg velocity, inertial (m/s).
-    pub cg_velocity_i_m_s: [f64; 3],
-    /// cg velocity, MA components (m/s).
-    pub cg_velocity_ma_m_s: [f64; 3],
-    /// Angular velocity Ω_M, MA components (rad/s). The flexible aeroelastic plant reports the
-    /// Tisserand mean-axis rate J_cg⁻¹ H_cg (paper Eq. 13) in root-frame components.
-    pub omega_ma_rad_s: [f64; 3],
-    /// Airspeed of the cg (m/s).
-    pub airspeed_m_s: f64,
-    /// Angle of attack of the cg motion, atan2(−v3, v2) in MA (rad).
-    pub alpha_rad: f64,
-    /// Total mass (kg).
-    pub mass_kg: f64,
 }
 
 /// The stand-in plant: model, state, held command, sensor noise generator.
