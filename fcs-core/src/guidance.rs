@@ -45,6 +45,7 @@
 use hal::{PathKind, PathSpec};
 use nalgebra::{Vector2, Vector3};
 
+use crate::FNorm;
 use crate::Real;
 
 /// Largest accepted magnitude of any position coordinate, path coordinate, radius or altitude
@@ -352,7 +353,7 @@ impl<T: Real, const N: usize> Polyline<T, N> {
             let u_n = unit_or_none(c - w).unwrap_or(u_k);
             let normal = unit_or_none(u_k + u_n).unwrap_or(u_k);
             let rel = p - w;
-            let within_l1 = rel.norm() <= l1;
+            let within_l1 = rel.fnorm() <= l1;
             let past_bisector = rel.dot(&normal) > T::zero();
             if within_l1 || past_bisector {
                 self.active_leg = self.next_leg(k);
@@ -546,7 +547,7 @@ impl<T: Real> GuidanceOutput<T> {
 
     /// The demand in inertial components, `C^{IV} ^V a^d = a (cos chi, -sin chi, 0)` (m/s^2).
     pub fn accel_i_m_s2(&self) -> Vector3<T> {
-        let (s, c) = self.chi_rad.sin_cos();
+        let (s, c) = self.chi_rad.fsin_cos();
         Vector3::new(
             self.accel_lateral_m_s2 * c,
             -self.accel_lateral_m_s2 * s,
@@ -650,20 +651,20 @@ impl<T: Real> WrongWayMonitor<T> {
             return out;
         }
         let rel = horizontal(position_i_m) - circle.centre_i_m;
-        let dist = rel.norm();
-        if dist <= circle.radius_m * T::default_epsilon().sqrt() {
+        let dist = rel.fnorm();
+        if dist <= circle.radius_m * T::default_epsilon().fsqrt() {
             self.prev_bearing_rad = None;
             return out;
         }
         let e = rel / dist;
-        let bearing = e.y.atan2(e.x);
+        let bearing = e.y.fatan2(e.x);
         let sense = match circle.turn {
             TurnDirection::CounterClockwise => T::one(),
             TurnDirection::Clockwise => -T::one(),
         };
         if let Some(prev) = self.prev_bearing_rad {
             let d = bearing - prev;
-            let d = d.sin().atan2(d.cos());
+            let d = d.fsin().fatan2(d.fcos());
             let w = self.deficit_rad + sense * d;
             self.deficit_rad = if w < T::zero() { w } else { T::zero() };
         }
@@ -743,7 +744,7 @@ pub fn guide_line<T: Real>(
     let ad = d.abs();
     // LOS in relative coordinates (precision far from `point_i_m`): p = p0 + s u + d n.
     let (los, found) = if ad <= l1 {
-        let ahead = ((l1 - ad) * (l1 + ad)).sqrt();
+        let ahead = ((l1 - ad) * (l1 + ad)).fsqrt();
         (u * ahead - n * d, GuidanceStatus::Tracking)
     } else {
         (-n * d, GuidanceStatus::NoReferencePointBeyondL1)
@@ -784,7 +785,7 @@ pub fn guide_circle<T: Real>(
     }
     let p = horizontal(position_i_m);
     let rel = p - circle.centre_i_m;
-    let dist = rel.norm();
+    let dist = rel.fnorm();
     let r = circle.radius_m;
     // Circles below the law's minimum radius L1/2 (reference §3) are flown with L1_eff = R.
     let reduced = r * T::cast_f64(2.0) < config.l1_m;
@@ -793,7 +794,7 @@ pub fn guide_circle<T: Real>(
     let two = T::cast_f64(2.0);
     let t_vel = unit_or_none(horizontal(velocity_i_m_s))
         .unwrap_or_else(|| Vector2::new(T::zero(), T::one()));
-    let at_centre = dist <= r * T::default_epsilon().sqrt();
+    let at_centre = dist <= r * T::default_epsilon().fsqrt();
     let inside_l1 = dist + r < l1;
     let beyond_l1 = delta_r.abs() > l1;
     // Sign of the "ahead" tangent: +1 counter-clockwise, -1 clockwise.
@@ -821,7 +822,7 @@ pub fn guide_circle<T: Real>(
         let q1 = (l1 - delta_r.abs()) * (l1 + delta_r.abs());
         let q2 = (dist + r - l1) * (dist + r + l1);
         let zero = T::zero();
-        let half_chord = q1.max(zero).sqrt() * q2.max(zero).sqrt() / (two * dist);
+        let half_chord = q1.max(zero).fsqrt() * q2.max(zero).fsqrt() / (two * dist);
         // a - D = ((R - D)(R + D) - L1^2) / (2D), again factored for precision.
         let radial = (-delta_r * (r + dist) - l1 * l1) / (two * dist);
         (
@@ -864,8 +865,8 @@ fn finish<T: Real>(
 ) -> GuidanceOutput<T> {
     let p = horizontal(position_i_m);
     let v = horizontal(velocity_i_m_s);
-    let vg = v.norm();
-    let chi = v.x.atan2(v.y);
+    let vg = v.fnorm();
+    let chi = v.x.fatan2(v.y);
     let mut out = GuidanceOutput::neutral(geom.found);
     out.chi_rad = chi;
     out.ground_speed_m_s = vg;
@@ -878,12 +879,12 @@ fn finish<T: Real>(
     } else {
         let t = v / vg;
         let n = right_normal(&t);
-        let eta = geom.los.dot(&n).atan2(geom.los.dot(&t));
+        let eta = geom.los.dot(&n).fatan2(geom.los.dot(&t));
         let half_pi = T::frac_pi_2();
         let eta_c = clamp(eta, -half_pi, half_pi);
         out.eta_rad = eta;
         out.eta_saturated = eta_c != eta;
-        out.accel_lateral_m_s2 = T::cast_f64(2.0) * vg * vg * eta_c.sin() / geom.l1_m;
+        out.accel_lateral_m_s2 = T::cast_f64(2.0) * vg * vg * eta_c.fsin() / geom.l1_m;
     }
     let lateral_ok = out.accel_lateral_m_s2.is_finite_real()
         && out.eta_rad.is_finite_real()
@@ -952,7 +953,7 @@ fn finite_in_range2<T: Real>(v: &Vector2<T>, max: T) -> bool {
 /// Normalised `v`, or `None` if its norm is below 1e-9 (m or unitless; "zero" for every path
 /// and velocity this module handles) or non-finite.
 fn unit_or_none<T: Real>(v: Vector2<T>) -> Option<Vector2<T>> {
-    let n = v.norm();
+    let n = v.fnorm();
     if n.is_finite_real() && n > T::cast_f64(1.0e-9) {
         let u = v / n;
         if u.x.is_finite_real() && u.y.is_finite_real() {

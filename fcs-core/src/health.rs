@@ -624,7 +624,7 @@ impl<T: Real> HealthMonitor<T> {
     fn moving_and_flying(&self, frame: &SensorFrame) -> (bool, bool) {
         let v_min = self.config.stuck_min_speed_m_s;
         let [vx, vy, _] = frame.gnss.velocity_i_m_s;
-        let vg = T::cast_f32(vx).hypot(T::cast_f32(vy));
+        let vg = T::cast_f32(vx).fhypot(T::cast_f32(vy));
         let va = T::cast_f32(frame.air.airspeed_m_s);
         let moving = vg.is_finite_real() && vg >= v_min;
         (moving, moving || (va.is_finite_real() && va >= v_min))
@@ -660,7 +660,7 @@ impl<T: Real> HealthMonitor<T> {
                     let n2 = q
                         .iter()
                         .fold(T::zero(), |acc, x| acc + T::cast_f32(*x) * T::cast_f32(*x));
-                    let n = n2.sqrt();
+                    let n = n2.fsqrt();
                     if n.is_finite_real() && (n - T::one()).abs() <= cfg.attitude_norm_tolerance {
                         0
                     } else {
@@ -954,7 +954,7 @@ pub fn roll_angle_from_quaternion<T: Real>(q_ir: &[f32; 4]) -> Option<T> {
     // Normalise implicitly: both arguments scale with |q|².
     let z1 = two * (x * z - w * y);
     let z3 = n2 - two * (x * x + y * y);
-    let phi = (-z1).atan2(z3);
+    let phi = (-z1).fatan2(z3);
     if phi.is_finite_real() {
         Some(phi)
     } else {

@@ -15,6 +15,7 @@
 //! All functions are total: finite inputs give finite outputs; degenerate cases (gimbal lock,
 //! zero quaternion) are reported by a status value, never by a panic.
 
+use crate::FNorm;
 use crate::Real;
 use nalgebra::{Matrix3, Vector3};
 
@@ -54,7 +55,7 @@ fn so3_split<T: Real>(phi: &Vector3<T>) -> So3Split<T> {
         return So3Split::Small(T::zero());
     }
     let u = phi / m;
-    let un = u.norm();
+    let un = u.fnorm();
     let t = m * un;
     if t < T::cast_f64(SERIES_ANGLE_RAD) {
         So3Split::Small(phi.norm_squared())
@@ -78,8 +79,8 @@ pub fn exp_so3<T: Real>(phi: &Vector3<T>) -> Matrix3<T> {
             Matrix3::identity() + k * a + k * k * b
         }
         So3Split::Large(t, a) => {
-            let hs = (t * T::cast_f64(0.5)).sin();
-            Matrix3::identity() + a * t.sin() + a * a * (hs * hs * T::cast_f64(2.0))
+            let hs = (t * T::cast_f64(0.5)).fsin();
+            Matrix3::identity() + a * t.fsin() + a * a * (hs * hs * T::cast_f64(2.0))
         }
     }
 }
@@ -99,8 +100,10 @@ pub fn left_jacobian_so3<T: Real>(phi: &Vector3<T>) -> Matrix3<T> {
         }
         So3Split::Large(t, a) => {
             // J = I + ((1 − cos t)/t) â~ + ((t − sin t)/t) â~²
-            let hs = (t * T::cast_f64(0.5)).sin();
-            Matrix3::identity() + a * (hs * hs * T::cast_f64(2.0) / t) + a * a * ((t - t.sin()) / t)
+            let hs = (t * T::cast_f64(0.5)).fsin();
+            Matrix3::identity()
+                + a * (hs * hs * T::cast_f64(2.0) / t)
+                + a * a * ((t - t.fsin()) / t)
         }
     }
 }
@@ -114,9 +117,9 @@ pub fn log_so3<T: Real>(r: &Matrix3<T>) -> Vector3<T> {
     let half = T::cast_f64(0.5);
     // v = sin(t) * axis, cos(t) from the trace.
     let v = unskew(r);
-    let sin_t = v.norm();
+    let sin_t = v.fnorm();
     let cos_t = ((r.trace() - one) * half).clamp(-one, one);
-    let t = sin_t.atan2(cos_t);
+    let t = sin_t.fatan2(cos_t);
     if cos_t > T::cast_f64(-0.9) {
         // t / sin t is well conditioned here (t < ~2.69 rad).
         let factor = if t < T::cast_f64(SERIES_ANGLE_RAD) {
@@ -138,13 +141,13 @@ pub fn log_so3<T: Real>(r: &Matrix3<T>) -> Vector3<T> {
         (Vector3::new(s.m13, s.m23, s.m33), s.m33)
     };
     // col = d * a_k * a, diag = d * a_k^2  =>  a = col / sqrt(d * diag).
-    let denom = (d * diag.max(T::zero())).sqrt();
+    let denom = (d * diag.max(T::zero())).fsqrt();
     let mut axis = if denom > T::zero() {
         col / denom
     } else {
         Vector3::x()
     };
-    let n = axis.norm();
+    let n = axis.fnorm();
     if n > T::zero() {
         axis /= n;
     }
@@ -163,21 +166,21 @@ pub fn propagate_frame<T: Real>(c: &Matrix3<T>, k: &Vector3<T>, ds: T) -> Matrix
 
 /// Elementary frame rotation about axis 1 by +a: [[1,0,0],[0,c,s],[0,-s,c]].
 pub fn c1<T: Real>(a: T) -> Matrix3<T> {
-    let (s, c) = (a.sin(), a.cos());
+    let (s, c) = (a.fsin(), a.fcos());
     let (z, o) = (T::zero(), T::one());
     Matrix3::new(o, z, z, z, c, s, z, -s, c)
 }
 
 /// Elementary frame rotation about axis 2 by +a: [[c,0,-s],[0,1,0],[s,0,c]].
 pub fn c2<T: Real>(a: T) -> Matrix3<T> {
-    let (s, c) = (a.sin(), a.cos());
+    let (s, c) = (a.fsin(), a.fcos());
     let (z, o) = (T::zero(), T::one());
     Matrix3::new(c, z, -s, z, o, z, s, z, c)
 }
 
 /// Elementary frame rotation about axis 3 by +a: [[c,s,0],[-s,c,0],[0,0,1]].
 pub fn c3<T: Real>(a: T) -> Matrix3<T> {
-    let (s, c) = (a.sin(), a.cos());
+    let (s, c) = (a.fsin(), a.fcos());
     let (z, o) = (T::zero(), T::one());
     Matrix3::new(c, s, z, -s, c, z, z, z, o)
 }
@@ -222,9 +225,9 @@ pub const GIMBAL_LOCK_COS: f64 = 1.0e-4;
 /// row 1 = [cφcψ − sφsθsψ, cφsψ + sφsθcψ, −sφcθ], row 2 = [−cθsψ, cθcψ, sθ],
 /// row 3 = [sφcψ + cφsθsψ, sφsψ − cφsθcψ, cφcθ].
 pub fn dcm_from_euler_312<T: Real>(psi_rad: T, theta_rad: T, phi_rad: T) -> Matrix3<T> {
-    let (sps, cps) = (psi_rad.sin(), psi_rad.cos());
-    let (st, ct) = (theta_rad.sin(), theta_rad.cos());
-    let (sph, cph) = (phi_rad.sin(), phi_rad.cos());
+    let (sps, cps) = (psi_rad.fsin(), psi_rad.fcos());
+    let (st, ct) = (theta_rad.fsin(), theta_rad.fcos());
+    let (sph, cph) = (phi_rad.fsin(), phi_rad.fcos());
     Matrix3::new(
         cph * cps - sph * st * sps,
         cph * sps + sph * st * cps,
@@ -257,15 +260,15 @@ pub fn euler_312_from_dcm_with_psi<T: Real>(
     c: &Matrix3<T>,
     psi_lock_rad: T,
 ) -> (Euler312<T>, EulerStatus) {
-    let cos_theta = (c.m21 * c.m21 + c.m22 * c.m22).sqrt();
-    let theta = c.m23.atan2(cos_theta);
+    let cos_theta = (c.m21 * c.m21 + c.m22 * c.m22).fsqrt();
+    let theta = c.m23.fatan2(cos_theta);
     let (psi, status) = if cos_theta < T::cast_f64(GIMBAL_LOCK_COS) {
         (psi_lock_rad, EulerStatus::GimbalLock)
     } else {
-        ((-c.m21).atan2(c.m22), EulerStatus::Regular)
+        ((-c.m21).fatan2(c.m22), EulerStatus::Regular)
     };
-    let (sps, cps) = (psi.sin(), psi.cos());
-    let phi = (c.m31 * cps + c.m32 * sps).atan2(c.m11 * cps + c.m12 * sps);
+    let (sps, cps) = (psi.fsin(), psi.fcos());
+    let phi = (c.m31 * cps + c.m32 * sps).fatan2(c.m11 * cps + c.m12 * sps);
     (
         Euler312 {
             psi_rad: psi,
@@ -279,8 +282,8 @@ pub fn euler_312_from_dcm_with_psi<T: Real>(
 /// Paper Eq. 18: the matrix E with Omega_M (M components) = E (phi_dot, theta_dot, psi_dot):
 /// E = [[0, cφ, −sφ cθ], [1, 0, sθ], [0, sφ, cφ cθ]].
 pub fn euler_rate_matrix_312<T: Real>(theta_rad: T, phi_rad: T) -> Matrix3<T> {
-    let (st, ct) = (theta_rad.sin(), theta_rad.cos());
-    let (sph, cph) = (phi_rad.sin(), phi_rad.cos());
+    let (st, ct) = (theta_rad.fsin(), theta_rad.fcos());
+    let (sph, cph) = (phi_rad.fsin(), phi_rad.fcos());
     let (z, o) = (T::zero(), T::one());
     Matrix3::new(z, cph, -sph * ct, o, z, st, z, sph, cph * ct)
 }
@@ -306,8 +309,8 @@ pub fn euler_rates_from_omega<T: Real>(
     e: &Euler312<T>,
     omega: &Vector3<T>,
 ) -> (Euler312Rates<T>, EulerStatus) {
-    let (st, ct) = (e.theta_rad.sin(), e.theta_rad.cos());
-    let (sph, cph) = (e.phi_rad.sin(), e.phi_rad.cos());
+    let (st, ct) = (e.theta_rad.fsin(), e.theta_rad.fcos());
+    let (sph, cph) = (e.phi_rad.fsin(), e.phi_rad.fcos());
     let lock = T::cast_f64(GIMBAL_LOCK_COS);
     let (ct_used, status) = if ct.abs() < lock {
         (
@@ -348,7 +351,7 @@ pub fn dcm_from_quaternion<T: Real>(q: &[T; 4]) -> (Matrix3<T>, QuaternionStatus
     if !n2.is_finite_real() || n2 < T::cast_f64(1.0e-12) {
         return (Matrix3::identity(), QuaternionStatus::Degenerate);
     }
-    let inv = T::one() / n2.sqrt();
+    let inv = T::one() / n2.fsqrt();
     let (w, x, y, z) = (w * inv, x * inv, y * inv, z * inv);
     let (one, two) = (T::one(), T::cast_f64(2.0));
     (
@@ -374,7 +377,7 @@ pub fn quaternion_from_dcm<T: Real>(c: &Matrix3<T>) -> [T; 4] {
     let quarter = T::cast_f64(0.25);
     let tr = c.trace();
     let q = if tr >= c.m11 && tr >= c.m22 && tr >= c.m33 {
-        let w = (one + tr).max(T::zero()).sqrt() * T::cast_f64(0.5);
+        let w = (one + tr).max(T::zero()).fsqrt() * T::cast_f64(0.5);
         let f = quarter / w;
         [
             w,
@@ -383,7 +386,7 @@ pub fn quaternion_from_dcm<T: Real>(c: &Matrix3<T>) -> [T; 4] {
             (c.m21 - c.m12) * f,
         ]
     } else if c.m11 >= c.m22 && c.m11 >= c.m33 {
-        let x = (one + c.m11 + c.m11 - tr).max(T::zero()).sqrt() * T::cast_f64(0.5);
+        let x = (one + c.m11 + c.m11 - tr).max(T::zero()).fsqrt() * T::cast_f64(0.5);
         let f = quarter / x;
         [
             (c.m32 - c.m23) * f,
@@ -392,7 +395,7 @@ pub fn quaternion_from_dcm<T: Real>(c: &Matrix3<T>) -> [T; 4] {
             (c.m13 + c.m31) * f,
         ]
     } else if c.m22 >= c.m33 {
-        let y = (one + c.m22 + c.m22 - tr).max(T::zero()).sqrt() * T::cast_f64(0.5);
+        let y = (one + c.m22 + c.m22 - tr).max(T::zero()).fsqrt() * T::cast_f64(0.5);
         let f = quarter / y;
         [
             (c.m13 - c.m31) * f,
@@ -401,7 +404,7 @@ pub fn quaternion_from_dcm<T: Real>(c: &Matrix3<T>) -> [T; 4] {
             (c.m23 + c.m32) * f,
         ]
     } else {
-        let z = (one + c.m33 + c.m33 - tr).max(T::zero()).sqrt() * T::cast_f64(0.5);
+        let z = (one + c.m33 + c.m33 - tr).max(T::zero()).fsqrt() * T::cast_f64(0.5);
         let f = quarter / z;
         [
             (c.m21 - c.m12) * f,

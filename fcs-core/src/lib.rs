@@ -26,6 +26,7 @@ pub mod guidance;
 pub mod health;
 pub mod kinematics;
 pub mod mass;
+pub mod mathf;
 pub mod mean_axis;
 pub mod model;
 pub mod ndi;
@@ -33,4 +34,4 @@ pub mod real;
 pub mod shape;
 pub mod vehicle;
 
-pub use real::Real;
+pub use real::{FNorm, Real};

@@ -155,7 +155,7 @@ impl<T: Real> MassEstimator<T> {
         };
         let prev = self.estimate_kg.unwrap_or(mission_mass_kg);
         // Exact discretisation of τ ṁ = m − m̂ for a sample held over dt.
-        let a = T::one() - (-dt_s / self.config.time_constant_s).exp();
+        let a = T::one() - (-dt_s / self.config.time_constant_s).fexp();
         let lo = mission_mass_kg * self.config.lower_bound_fraction;
         let hi = mission_mass_kg * self.config.upper_bound_fraction;
         let next = (prev + (m - prev) * a).max(lo).min(hi);

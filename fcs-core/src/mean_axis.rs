@@ -40,6 +40,7 @@
 //! All quantities are also provided in mean-axis components (`_ma`), as used by the force and
 //! moment equations (paper Eqs. 14, 15, 19).
 
+use crate::FNorm;
 use crate::Real;
 use crate::kinematics::{
     Euler312, Euler312Rates, EulerStatus, euler_312_from_dcm_with_psi, euler_rates_from_omega,
@@ -180,8 +181,8 @@ fn check_point<T: Real>(p: &PointMass<T>) -> Result<(), MassModelError> {
     let finite = p.mass_kg.is_finite_real()
         && p.offset_b_m.iter().all(|x| x.is_finite_real())
         && p.inertia_b_kg_m2.iter().all(|x| x.is_finite_real());
-    let asym = (p.inertia_b_kg_m2 - p.inertia_b_kg_m2.transpose()).norm();
-    let scale = p.inertia_b_kg_m2.norm() + T::one();
+    let asym = (p.inertia_b_kg_m2 - p.inertia_b_kg_m2.transpose()).fnorm();
+    let scale = p.inertia_b_kg_m2.fnorm() + T::one();
     let lim = T::cast_f64(INPUT_LIMIT);
     let bounded = p.mass_kg <= lim
         && p.offset_b_m.iter().all(|x| x.abs() <= lim)
@@ -473,20 +474,20 @@ pub fn solve_spd3<T: Real>(a: &Matrix3<T>, b: &Vector3<T>) -> (Vector3<T>, Solve
     if !ok(d1) {
         return fail;
     }
-    let l11 = d1.sqrt();
+    let l11 = d1.fsqrt();
     let l21 = a.m21 / l11;
     let l31 = a.m31 / l11;
     let d2 = a.m22 - l21 * l21;
     if !ok(d2) {
         return fail;
     }
-    let l22 = d2.sqrt();
+    let l22 = d2.fsqrt();
     let l32 = (a.m32 - l31 * l21) / l22;
     let d3 = a.m33 - l31 * l31 - l32 * l32;
     if !ok(d3) {
         return fail;
     }
-    let l33 = d3.sqrt();
+    let l33 = d3.fsqrt();
     // Forward then back substitution.
     let y1 = b.x / l11;
     let y2 = (b.y - l21 * y1) / l22;
@@ -642,8 +643,8 @@ fn jacobi_rotate<T: Real>(
     let theta = (aqq - app) / (apq + apq);
     // θ² overflowing to ∞ gives t = 0: a_pq is then negligible against a_qq − a_pp.
     let sign = if theta >= T::zero() { one } else { -one };
-    let t = sign / (theta.abs() + (theta * theta + one).sqrt());
-    let c = one / (t * t + one).sqrt();
+    let t = sign / (theta.abs() + (theta * theta + one).fsqrt());
+    let c = one / (t * t + one).fsqrt();
     let s = t * c;
     {
         let (rp, rq) = pair_mut(a, p, q)?;

@@ -38,6 +38,7 @@
 
 pub mod seed;
 
+use crate::FNorm;
 use crate::Real;
 use crate::kinematics::{
     Euler312, Euler312Rates, EulerStatus, dcm_from_euler_312, euler_rates_from_omega,
@@ -252,8 +253,8 @@ fn strip_loads<T: Real>(strip: &Strip<T>, v_b: &Vector3<T>, delta: T, rho: T) ->
     let a = &strip.aero;
     let (v2, v3) = (v_b.y, v_b.z);
     let u2 = v2 * v2 + v3 * v3;
-    let u = u2.sqrt();
-    let alpha = (-v3).atan2(v2);
+    let u = u2.fsqrt();
+    let alpha = (-v3).fatan2(v2);
     let half = T::cast_f64(0.5);
     // k = ½ ρ c ds u: lift = k CL (0, −v3, v2), drag = k CD (0, −v2, −v3) (both |·| = q c ds C).
     let k = half * rho * strip.chord_m * strip.span_m * u;
@@ -349,9 +350,9 @@ fn strip_force_velocity_jacobian<T: Real>(
     if !moving {
         return Matrix3::zeros();
     }
-    let u = u2.sqrt();
+    let u = u2.fsqrt();
     let k = T::cast_f64(0.5) * rho * strip.chord_m * strip.span_m;
-    let cl = a.cl0 + a.cl_alpha_per_rad * (-v3).atan2(v2) + a.cl_delta_per_rad * delta;
+    let cl = a.cl0 + a.cl_alpha_per_rad * (-v3).fatan2(v2) + a.cl_delta_per_rad * delta;
     let (cla, cd) = (a.cl_alpha_per_rad, a.cd0);
     // f2 = k u (−CL v3 − CD v2), f3 = k u (CL v2 − CD v3); ∂u/∂v = v/u, ∂α/∂v2 = v3/u²,
     // ∂α/∂v3 = −v2/u².
@@ -632,7 +633,7 @@ impl<T: Real> StripGeometry<T> {
         s_b: T,
     ) -> Option<Self> {
         let d = r_b - r_a;
-        let len = d.norm();
+        let len = d.fnorm();
         if !(len.is_finite_real() && len > T::zero()) {
             return None;
         }
@@ -641,8 +642,8 @@ impl<T: Real> StripGeometry<T> {
         let a2 = Vector3::new(c_ba_r.m21, c_ba_r.m22, c_ba_r.m23)
             + Vector3::new(c_bb_r.m21, c_bb_r.m22, c_bb_r.m23);
         let p2 = a2 - e1 * e1.dot(&a2);
-        let n2 = p2.norm();
-        if !(n2.is_finite_real() && n2 > T::cast_f64(1e-9) * a2.norm()) {
+        let n2 = p2.fnorm();
+        if !(n2.is_finite_real() && n2 > T::cast_f64(1e-9) * a2.fnorm()) {
             return None;
         }
         let e2 = p2 / n2;
@@ -755,7 +756,7 @@ impl<T: Real, const NS: usize> RigidAircraft<T, NS> {
             .iter()
             .all(|p| p.mass_kg.is_finite_real() && p.mass_kg >= zero && finite3(&p.position_r_m));
         let ok_engines = engines.iter().all(|e| {
-            finite3(&e.position_r_m) && finite3(&e.thrust_axis_r) && e.thrust_axis_r.norm() > zero
+            finite3(&e.position_r_m) && finite3(&e.thrust_axis_r) && e.thrust_axis_r.fnorm() > zero
         });
         if !(ok_section && ok_strips && ok_masses && ok_engines) {
             return Err(ModelError::InvalidInput);
@@ -850,14 +851,14 @@ impl<T: Real, const NS: usize> RigidAircraft<T, NS> {
             && engines.iter().all(|e| {
                 finite3(&e.position_r_m)
                     && finite3(&e.thrust_axis_r)
-                    && e.thrust_axis_r.norm() > zero
+                    && e.thrust_axis_r.fnorm() > zero
             });
         if !ok {
             return Err(ModelError::InvalidInput);
         }
         let inertia = mass.inertia_cg_ma_kg_m2;
         let det = inertia.determinant();
-        let scale = inertia.norm();
+        let scale = inertia.fnorm();
         let well_conditioned = det > T::cast_f64(1e-12) * scale * scale * scale;
         if !well_conditioned {
             return Err(ModelError::SingularInertia);
@@ -880,7 +881,7 @@ impl<T: Real, const NS: usize> RigidAircraft<T, NS> {
         for (o, e) in out_engines.iter_mut().zip(engines.iter()) {
             *o = Engine {
                 position_ma_m: c_ma_r * (e.position_r_m - cg_r),
-                thrust_axis_ma: c_ma_r * e.thrust_axis_r.normalize(),
+                thrust_axis_ma: c_ma_r * crate::real::fnormalize(&e.thrust_axis_r),
             };
         }
         Ok(Self {

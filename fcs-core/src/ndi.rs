@@ -32,6 +32,7 @@
 
 mod newton;
 
+use crate::FNorm;
 use crate::Real;
 use crate::kinematics::{
     Euler312, Euler312Rates, GIMBAL_LOCK_COS, c1, c2, c3, dcm_from_euler_312,
@@ -123,7 +124,7 @@ impl<T: Real> NdiConfig<T> {
             && self.velocity_command_m_s > z
             && self.newton_relative_tolerance >= z
             && self.theta_limit_rad > z
-            && self.theta_limit_rad.cos() > T::cast_f64(10.0 * GIMBAL_LOCK_COS)
+            && self.theta_limit_rad.fcos() > T::cast_f64(10.0 * GIMBAL_LOCK_COS)
             && self.phi_limit_rad > z
             && self.thrust_min_n < self.thrust_max_n
             && self.delta_thrust_limit_n > z
@@ -322,21 +323,21 @@ fn clamp_flag<T: Real>(x: T, lo: T, hi: T, hit: &mut bool) -> T {
 
 /// d C1(a)/da = [[0,0,0],[0,−s,c],[0,−c,−s]].
 fn c1_derivative<T: Real>(a: T) -> Matrix3<T> {
-    let (s, c) = (a.sin(), a.cos());
+    let (s, c) = (a.fsin(), a.fcos());
     let z = T::zero();
     Matrix3::new(z, z, z, z, -s, c, z, -c, -s)
 }
 
 /// d C2(a)/da = [[−s,0,−c],[0,0,0],[c,0,−s]].
 fn c2_derivative<T: Real>(a: T) -> Matrix3<T> {
-    let (s, c) = (a.sin(), a.cos());
+    let (s, c) = (a.fsin(), a.fcos());
     let z = T::zero();
     Matrix3::new(-s, z, -c, z, z, z, c, z, -s)
 }
 
 /// Wrap an angle to (−π, π] (finite for finite input).
 pub fn wrap_pi<T: Real>(a: T) -> T {
-    a.sin().atan2(a.cos())
+    a.fsin().fatan2(a.fcos())
 }
 
 /// The Newton tolerance (N) for aircraft weight `weight_n`.
@@ -360,8 +361,8 @@ fn force_problem<'a, T: Real, const NS: usize>(
     let vc = cfg.velocity_command_m_s;
     let v_v = Vector3::new(
         T::zero(),
-        vc * inputs.gamma_c_rad.cos(),
-        vc * inputs.gamma_c_rad.sin(),
+        vc * inputs.gamma_c_rad.fcos(),
+        vc * inputs.gamma_c_rad.fsin(),
     );
     let a_v = Vector3::new(inputs.accel_lateral_m_s2, T::zero(), T::zero());
     let psi = inputs.euler.psi_rad;
@@ -442,7 +443,7 @@ pub fn force_inversion<T: Real, const NS: usize>(
     );
     let o = solve3(&residual, &jacobian, &x0, &settings);
     let mut flags = NdiFlags::default();
-    let residual_n = o.residual.norm();
+    let residual_n = o.residual.fnorm();
     let (t, th, ph) = if o.converged {
         (o.x.x, o.x.y, o.x.z)
     } else {
@@ -549,7 +550,7 @@ pub fn moment_inversion<T: Real, const NS: usize>(
     let j = control_jacobian(ac, motion);
     let b: Matrix3<T> = j.moment_ma.fixed_view::<3, 3>(0, 1).into_owned();
     let mut flags = NdiFlags::default();
-    let scale = b.column_iter().fold(T::one(), |a, c| a * c.norm());
+    let scale = b.column_iter().fold(T::one(), |a, c| a * c.fnorm());
     let det = b.determinant();
     let regular = scale > T::zero()
         && det.is_finite_real()
@@ -592,7 +593,7 @@ pub fn moment_inversion<T: Real, const NS: usize>(
     MomentInversion {
         controls,
         moment_required_ma_n_m: required,
-        residual_n_m: (achieved - required).norm(),
+        residual_n_m: (achieved - required).fnorm(),
         flags,
     }
 }
@@ -672,7 +673,7 @@ pub fn attitude_loops_integrating<T: Real, const NS: usize>(
     };
     let mi = moment_inversion(ac, cfg, &motion, thrust_n, &omega_dot_d, previous);
     let mut flags = mi.flags;
-    if e.theta_rad.cos().abs() < T::cast_f64(GIMBAL_LOCK_COS) {
+    if e.theta_rad.fcos().abs() < T::cast_f64(GIMBAL_LOCK_COS) {
         flags.insert(NdiFlags::GIMBAL_LOCK);
     }
     let wound_up =
@@ -946,7 +947,7 @@ pub fn inputs_from_state<T: Real>(
     NdiInputs {
         accel_lateral_m_s2,
         gamma_c_rad,
-        chi_rad: v_i.x.atan2(v_i.y),
+        chi_rad: v_i.x.fatan2(v_i.y),
         euler: state.euler,
         velocity_ma_m_s: state.velocity_ma_m_s,
         omega_ma_rad_s: state.omega_ma_rad_s,

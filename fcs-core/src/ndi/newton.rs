@@ -8,6 +8,7 @@
 //! solver is total: it never panics, never loops unboundedly, and reports non-convergence,
 //! singular Jacobians and non-finite residuals through [`Newton3Outcome`].
 
+use crate::FNorm;
 use crate::Real;
 use nalgebra::{Matrix3, Vector3};
 
@@ -51,7 +52,7 @@ fn clamp3<T: Real>(x: &Vector3<T>, lo: &Vector3<T>, hi: &Vector3<T>) -> Vector3<
 }
 
 fn weighted_norm<T: Real>(r: &Vector3<T>, w: &Vector3<T>) -> T {
-    r.component_mul(w).norm()
+    r.component_mul(w).fnorm()
 }
 
 fn finite<T: Real>(v: &Vector3<T>) -> bool {
@@ -118,7 +119,7 @@ where
             jw.column(1).into_owned(),
             jw.column(2).into_owned(),
         ];
-        let scale = cols.iter().fold(T::one(), |a, c| a * c.norm());
+        let scale = cols.iter().fold(T::one(), |a, c| a * c.fnorm());
         let det = jw.determinant();
         let regular = scale > T::zero()
             && det.is_finite_real()
