@@ -664,7 +664,8 @@ impl<T: Real> WrongWayMonitor<T> {
         };
         if let Some(prev) = self.prev_bearing_rad {
             let d = bearing - prev;
-            let d = d.fsin().fatan2(d.fcos());
+            let (sd, cd) = d.fsin_cos();
+            let d = sd.fatan2(cd);
             let w = self.deficit_rad + sense * d;
             self.deficit_rad = if w < T::zero() { w } else { T::zero() };
         }

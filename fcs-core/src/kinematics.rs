@@ -166,21 +166,21 @@ pub fn propagate_frame<T: Real>(c: &Matrix3<T>, k: &Vector3<T>, ds: T) -> Matrix
 
 /// Elementary frame rotation about axis 1 by +a: [[1,0,0],[0,c,s],[0,-s,c]].
 pub fn c1<T: Real>(a: T) -> Matrix3<T> {
-    let (s, c) = (a.fsin(), a.fcos());
+    let (s, c) = a.fsin_cos();
     let (z, o) = (T::zero(), T::one());
     Matrix3::new(o, z, z, z, c, s, z, -s, c)
 }
 
 /// Elementary frame rotation about axis 2 by +a: [[c,0,-s],[0,1,0],[s,0,c]].
 pub fn c2<T: Real>(a: T) -> Matrix3<T> {
-    let (s, c) = (a.fsin(), a.fcos());
+    let (s, c) = a.fsin_cos();
     let (z, o) = (T::zero(), T::one());
     Matrix3::new(c, z, -s, z, o, z, s, z, c)
 }
 
 /// Elementary frame rotation about axis 3 by +a: [[c,s,0],[-s,c,0],[0,0,1]].
 pub fn c3<T: Real>(a: T) -> Matrix3<T> {
-    let (s, c) = (a.fsin(), a.fcos());
+    let (s, c) = a.fsin_cos();
     let (z, o) = (T::zero(), T::one());
     Matrix3::new(c, s, z, -s, c, z, z, z, o)
 }
@@ -225,9 +225,9 @@ pub const GIMBAL_LOCK_COS: f64 = 1.0e-4;
 /// row 1 = [cφcψ − sφsθsψ, cφsψ + sφsθcψ, −sφcθ], row 2 = [−cθsψ, cθcψ, sθ],
 /// row 3 = [sφcψ + cφsθsψ, sφsψ − cφsθcψ, cφcθ].
 pub fn dcm_from_euler_312<T: Real>(psi_rad: T, theta_rad: T, phi_rad: T) -> Matrix3<T> {
-    let (sps, cps) = (psi_rad.fsin(), psi_rad.fcos());
-    let (st, ct) = (theta_rad.fsin(), theta_rad.fcos());
-    let (sph, cph) = (phi_rad.fsin(), phi_rad.fcos());
+    let (sps, cps) = psi_rad.fsin_cos();
+    let (st, ct) = theta_rad.fsin_cos();
+    let (sph, cph) = phi_rad.fsin_cos();
     Matrix3::new(
         cph * cps - sph * st * sps,
         cph * sps + sph * st * cps,
@@ -267,7 +267,7 @@ pub fn euler_312_from_dcm_with_psi<T: Real>(
     } else {
         ((-c.m21).fatan2(c.m22), EulerStatus::Regular)
     };
-    let (sps, cps) = (psi.fsin(), psi.fcos());
+    let (sps, cps) = psi.fsin_cos();
     let phi = (c.m31 * cps + c.m32 * sps).fatan2(c.m11 * cps + c.m12 * sps);
     (
         Euler312 {
@@ -282,8 +282,8 @@ pub fn euler_312_from_dcm_with_psi<T: Real>(
 /// Paper Eq. 18: the matrix E with Omega_M (M components) = E (phi_dot, theta_dot, psi_dot):
 /// E = [[0, cφ, −sφ cθ], [1, 0, sθ], [0, sφ, cφ cθ]].
 pub fn euler_rate_matrix_312<T: Real>(theta_rad: T, phi_rad: T) -> Matrix3<T> {
-    let (st, ct) = (theta_rad.fsin(), theta_rad.fcos());
-    let (sph, cph) = (phi_rad.fsin(), phi_rad.fcos());
+    let (st, ct) = theta_rad.fsin_cos();
+    let (sph, cph) = phi_rad.fsin_cos();
     let (z, o) = (T::zero(), T::one());
     Matrix3::new(z, cph, -sph * ct, o, z, st, z, sph, cph * ct)
 }
@@ -309,8 +309,8 @@ pub fn euler_rates_from_omega<T: Real>(
     e: &Euler312<T>,
     omega: &Vector3<T>,
 ) -> (Euler312Rates<T>, EulerStatus) {
-    let (st, ct) = (e.theta_rad.fsin(), e.theta_rad.fcos());
-    let (sph, cph) = (e.phi_rad.fsin(), e.phi_rad.fcos());
+    let (st, ct) = e.theta_rad.fsin_cos();
+    let (sph, cph) = e.phi_rad.fsin_cos();
     let lock = T::cast_f64(GIMBAL_LOCK_COS);
     let (ct_used, status) = if ct.abs() < lock {
         (

@@ -323,21 +323,22 @@ fn clamp_flag<T: Real>(x: T, lo: T, hi: T, hit: &mut bool) -> T {
 
 /// d C1(a)/da = [[0,0,0],[0,−s,c],[0,−c,−s]].
 fn c1_derivative<T: Real>(a: T) -> Matrix3<T> {
-    let (s, c) = (a.fsin(), a.fcos());
+    let (s, c) = a.fsin_cos();
     let z = T::zero();
     Matrix3::new(z, z, z, z, -s, c, z, -c, -s)
 }
 
 /// d C2(a)/da = [[−s,0,−c],[0,0,0],[c,0,−s]].
 fn c2_derivative<T: Real>(a: T) -> Matrix3<T> {
-    let (s, c) = (a.fsin(), a.fcos());
+    let (s, c) = a.fsin_cos();
     let z = T::zero();
     Matrix3::new(-s, z, -c, z, z, z, c, z, -s)
 }
 
 /// Wrap an angle to (−π, π] (finite for finite input).
 pub fn wrap_pi<T: Real>(a: T) -> T {
-    a.fsin().fatan2(a.fcos())
+    let (s, c) = a.fsin_cos();
+    s.fatan2(c)
 }
 
 /// The Newton tolerance (N) for aircraft weight `weight_n`.
@@ -359,11 +360,8 @@ fn force_problem<'a, T: Real, const NS: usize>(
     impl Fn(&Vector3<T>) -> Matrix3<T> + 'a,
 ) {
     let vc = cfg.velocity_command_m_s;
-    let v_v = Vector3::new(
-        T::zero(),
-        vc * inputs.gamma_c_rad.fcos(),
-        vc * inputs.gamma_c_rad.fsin(),
-    );
+    let (sg, cg) = inputs.gamma_c_rad.fsin_cos();
+    let v_v = Vector3::new(T::zero(), vc * cg, vc * sg);
     let a_v = Vector3::new(inputs.accel_lateral_m_s2, T::zero(), T::zero());
     let psi = inputs.euler.psi_rad;
     let psi_v = wrap_pi(psi + inputs.chi_rad);

@@ -52,8 +52,8 @@ fn integrate_piece<T: Real>(a: T, b: T, u_bend_per_m: T, outboard: bool) -> Vect
     const PANELS: usize = 64; // even
     let h = (b - a) / T::cast_f64(PANELS as f64);
     let f = |s: T| {
-        let t = slope_on_side(s, u_bend_per_m, outboard);
-        Vector3::new(t.fcos(), T::zero(), t.fsin())
+        let (st, ct) = slope_on_side(s, u_bend_per_m, outboard).fsin_cos();
+        Vector3::new(ct, T::zero(), st)
     };
     let mut acc = f(a) + f(b);
     for i in 1..PANELS {
@@ -79,7 +79,7 @@ pub fn seed_reference_line<T: Real>(s_m: T, u_bend_per_m: T) -> (Vector3<T>, Mat
     };
     let r = Vector3::new(r_pos.x * sign, T::zero(), r_pos.z);
     let t = slope_rad(s_m, u_bend_per_m);
-    let (st, ct) = (t.fsin(), t.fcos());
+    let (st, ct) = t.fsin_cos();
     let z = T::zero();
     let c_b_r = Matrix3::new(ct, z, st, z, T::one(), z, -st, z, ct);
     (r, c_b_r)
