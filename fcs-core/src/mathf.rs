@@ -88,10 +88,30 @@ fn reducible(x: f32) -> bool {
     x.abs() <= REDUCTION_LIMIT
 }
 
+// The libm fallbacks stay out of line: inlined, their f64 arithmetic (soft-double calls on a
+// single-precision FPU) would bloat every caller for a branch the controller never takes.
+#[cold]
+#[inline(never)]
+fn sin_libm(x: f32) -> f32 {
+    libm::sinf(x)
+}
+
+#[cold]
+#[inline(never)]
+fn cos_libm(x: f32) -> f32 {
+    libm::cosf(x)
+}
+
+#[cold]
+#[inline(never)]
+fn sin_cos_libm(x: f32) -> (f32, f32) {
+    libm::sincosf(x)
+}
+
 /// Sine (rad).
 pub fn sin(x: f32) -> f32 {
     if !reducible(x) {
-        return libm::sinf(x);
+        return sin_libm(x);
     }
     if x.abs() < TINY {
         return x;
@@ -107,7 +127,7 @@ pub fn sin(x: f32) -> f32 {
 /// Cosine (rad).
 pub fn cos(x: f32) -> f32 {
     if !reducible(x) {
-        return libm::cosf(x);
+        return cos_libm(x);
     }
     if x.abs() < TINY {
         return 1.0;
@@ -123,7 +143,7 @@ pub fn cos(x: f32) -> f32 {
 /// (sin x, cos x), one reduction; bit-identical to ([`sin`], [`cos`]).
 pub fn sin_cos(x: f32) -> (f32, f32) {
     if !reducible(x) {
-        return libm::sincosf(x);
+        return sin_cos_libm(x);
     }
     if x.abs() < TINY {
         return (x, 1.0);
