@@ -6,6 +6,8 @@
 //! dynamic inversion and control allocation. Frames and names follow `docs/NOTATION.md`.
 #![no_std]
 #![forbid(unsafe_code)]
+// Tests compare against nalgebra's own norms and libm freely (clippy.toml: disallowed-methods).
+#![cfg_attr(test, allow(clippy::disallowed_methods))]
 #![cfg_attr(
     not(test),
     deny(

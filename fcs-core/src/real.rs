@@ -17,6 +17,8 @@ use nalgebra::{ComplexField, Dim, Matrix, RealField, Storage, Vector3};
 /// single-precision ones work in f64, which a Cortex-M4F emulates in software), and libm's
 /// `atan2f`/`expf`, which already work in f32. Routing them explicitly also keeps f32 results
 /// independent of whether nalgebra's `std` feature is unified into a host build.
+// The defaults (the f64 versions) are the one place nalgebra's methods are meant.
+#[allow(clippy::disallowed_methods)]
 pub trait Real: RealField + Copy + Default {
     /// Convert from `f64` (rounding to the nearest representable value).
     fn cast_f64(x: f64) -> Self;

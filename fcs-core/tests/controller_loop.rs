@@ -1,6 +1,9 @@
 //! The full controller (health → shape → mean axes → guidance → NDI → allocation) in closed loop
 //! with a rigid 6-DOF plant: the controller's own onboard model of the undeformed seed wing,
 //! integrated by RK4 and observed through synthetic sensor frames (zero elastic curvature).
+// Tests measure with nalgebra's own norms (clippy.toml: disallowed-methods is for flight
+// code).
+#![allow(clippy::disallowed_methods)]
 
 use fcs_core::kinematics::{dcm_from_euler_312, quaternion_from_dcm};
 use fcs_core::model::{

@@ -1,6 +1,9 @@
 //! Altitude law, paper Eq. 17: gamma_c = (h_c - h)/L_h. A point mass with h_dot = V sin(gamma_c)
 //! follows the first-order response with time constant L_h/V = 100 s (seed values, reference
 //! §3 and §6 scenario 1), and the saturation gives a constant climb rate V sin(gamma_max).
+// Tests measure with nalgebra's own norms (clippy.toml: disallowed-methods is for flight
+// code).
+#![allow(clippy::disallowed_methods)]
 
 use fcs_core::Real;
 use fcs_core::guidance::{

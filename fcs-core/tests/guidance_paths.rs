@@ -1,6 +1,9 @@
 //! L1 guidance (paper Eq. 16, reference §3) on lines, circles and polylines, checked against
 //! analytic results and kinematic point-mass simulations (constant speed, turn rate
 //! `chi_dot = a_l^d / V`, RK4).
+// Tests measure with nalgebra's own norms (clippy.toml: disallowed-methods is for flight
+// code).
+#![allow(clippy::disallowed_methods)]
 
 use fcs_core::Real;
 use fcs_core::guidance::{

@@ -1,6 +1,9 @@
 //! Robustness of the guidance laws: NaN, infinities, huge, tiny and degenerate inputs never
 //! panic, always give finite outputs, and are flagged with an error status; valid inputs give
 //! bounded demands (|a| <= 2 V_g^2 / L1, |gamma_c| <= gamma_max).
+// Tests measure with nalgebra's own norms (clippy.toml: disallowed-methods is for flight
+// code).
+#![allow(clippy::disallowed_methods)]
 
 use fcs_core::Real;
 use fcs_core::guidance::{

@@ -1,4 +1,7 @@
 //! Every input fault is detected in the frame where it is injected, and not in clean frames.
+// Tests measure with nalgebra's own norms (clippy.toml: disallowed-methods is for flight
+// code).
+#![allow(clippy::disallowed_methods)]
 
 #[path = "health_fixture.rs"]
 mod fixture;

@@ -1,5 +1,8 @@
 //! Shared fixture of the health tests: a clean, slowly varying flight, and the check that it is
 //! healthy. Included by the other `health_*` / `alloc_*` test files with `#[path]`.
+// Tests measure with nalgebra's own norms (clippy.toml: disallowed-methods is for flight
+// code).
+#![allow(clippy::disallowed_methods)]
 #![allow(dead_code)]
 
 use hal::messages::{SensorFrame, validity};

@@ -1,4 +1,7 @@
 //! Mode machine transitions with exact frame counts, and the supervisor's command in each mode.
+// Tests measure with nalgebra's own norms (clippy.toml: disallowed-methods is for flight
+// code).
+#![allow(clippy::disallowed_methods)]
 
 #[path = "health_fixture.rs"]
 mod fixture;

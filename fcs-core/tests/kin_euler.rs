@@ -1,4 +1,7 @@
 //! Kinematics: 3-1-2 Euler angles, paper Eq. 18 and the exponential map.
+// Tests measure with nalgebra's own norms (clippy.toml: disallowed-methods is for flight
+// code).
+#![allow(clippy::disallowed_methods)]
 
 use fcs_core::kinematics::*;
 use nalgebra::{Matrix3, Vector3};

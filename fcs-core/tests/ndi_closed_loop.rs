@@ -6,6 +6,9 @@
 //!   (ω_n = 0.316 rad/s, ζ = 1.581).
 //! - Altitude: with Eq. 17, ḣ ≈ V_c (h_c − h)/L_h: first order, τ = 100 s.
 //! - Circle R = 6096 m centred at (6096, 0), entered at the origin flying +Y: captured.
+// Tests measure with nalgebra's own norms (clippy.toml: disallowed-methods is for flight
+// code).
+#![allow(clippy::disallowed_methods)]
 
 use fcs_core::Real;
 use fcs_core::guidance::{

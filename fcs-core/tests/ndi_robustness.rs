@@ -1,5 +1,8 @@
 //! Robustness of the inversion: finite input never yields NaN or out-of-limit commands
 //! (property test), frame covariance of the model, and the host cost of one step in f32/f64.
+// Tests measure with nalgebra's own norms (clippy.toml: disallowed-methods is for flight
+// code).
+#![allow(clippy::disallowed_methods)]
 
 use fcs_core::Real;
 use fcs_core::kinematics::{Euler312, dcm_from_euler_312};

@@ -1,5 +1,8 @@
 //! Trim of the onboard model and the static behaviour of the force/moment inversions
 //! (paper Eqs. 14, 15, 19-20; reference §1).
+// Tests measure with nalgebra's own norms (clippy.toml: disallowed-methods is for flight
+// code).
+#![allow(clippy::disallowed_methods)]
 
 use fcs_core::Real;
 use fcs_core::kinematics::Euler312;

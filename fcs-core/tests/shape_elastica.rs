@@ -3,6 +3,9 @@
 //! The curvature field of the elastica depends on the deformed shape, κ(s) = P (x_tip − x(s))/EI,
 //! so it is found by a fixed-point iteration that uses the reconstruction itself; the converged
 //! tip must match the published numbers.
+// Tests measure with nalgebra's own norms (clippy.toml: disallowed-methods is for flight
+// code).
+#![allow(clippy::disallowed_methods)]
 
 use fcs_core::shape::*;
 use nalgebra::Vector3;

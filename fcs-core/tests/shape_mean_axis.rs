@@ -1,5 +1,8 @@
 //! Mean axes (paper Eqs. 1–13) on the reference wing: mass model, cg, inertia, momenta, Ω_M,
 //! İ_cg and the Buckens mean-axis orientation.
+// Tests measure with nalgebra's own norms (clippy.toml: disallowed-methods is for flight
+// code).
+#![allow(clippy::disallowed_methods)]
 
 use fcs_core::kinematics::{
     c1, c2, dcm_from_euler_312, euler_312_from_dcm, exp_so3, left_jacobian_so3, skew,

@@ -1,4 +1,7 @@
 //! Shape reconstruction from strain-sensor curvatures (reference wing geometry, §1.1).
+// Tests measure with nalgebra's own norms (clippy.toml: disallowed-methods is for flight
+// code).
+#![allow(clippy::disallowed_methods)]
 
 use fcs_core::Real;
 use fcs_core::kinematics::{c2, skew};

@@ -1,5 +1,8 @@
 //! Robustness of kinematics, shape and mean axes on arbitrary finite (and non-finite) input:
 //! no panic, no NaN out of finite input, degenerate cases reported by status.
+// Tests measure with nalgebra's own norms (clippy.toml: disallowed-methods is for flight
+// code).
+#![allow(clippy::disallowed_methods)]
 
 use fcs_core::kinematics::*;
 use fcs_core::mean_axis::*;

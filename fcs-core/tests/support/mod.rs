@@ -1,4 +1,7 @@
 //! Shared fixtures of the controller tests and benchmark.
+// Fixtures measure with nalgebra's own norms (clippy.toml: disallowed-methods is for
+// flight code).
+#![allow(clippy::disallowed_methods)]
 
 use fcs_core::vehicle::{self, STATION_COUNT};
 use hal::SensorFrame;
