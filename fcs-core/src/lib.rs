@@ -6,6 +6,8 @@
 //! dynamic inversion and control allocation. Frames and names follow `docs/NOTATION.md`.
 #![no_std]
 #![forbid(unsafe_code)]
+// Tests compare against nalgebra's own norms and libm freely (clippy.toml: disallowed-methods).
+#![cfg_attr(test, allow(clippy::disallowed_methods))]
 #![cfg_attr(
     not(test),
     deny(
@@ -27,6 +29,7 @@ pub mod guidance;
 pub mod health;
 pub mod kinematics;
 pub mod mass;
+pub mod mathf;
 pub mod mean_axis;
 pub mod model;
 pub mod ndi;
@@ -34,4 +37,4 @@ pub mod real;
 pub mod shape;
 pub mod vehicle;
 
-pub use real::Real;
+pub use real::{FNorm, Real};
