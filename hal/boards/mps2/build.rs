@@ -5,6 +5,9 @@ use std::path::PathBuf;
 fn main() {
     let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
     std::fs::copy("memory.x", out.join("memory.x")).expect("memory.x is readable");
+    // cortex-m-rt's `device` feature includes a device.x of weak handler aliases; the board
+    // names no handler (src/vectors.rs), so it is empty.
+    std::fs::write(out.join("device.x"), "").expect("OUT_DIR is writable");
     println!("cargo:rustc-link-search={}", out.display());
     println!("cargo:rerun-if-changed=memory.x");
     println!("cargo:rerun-if-changed=build.rs");

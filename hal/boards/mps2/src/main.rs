@@ -13,6 +13,7 @@
 mod clock;
 mod stack;
 mod uart;
+mod vectors;
 
 use cortex_m_rt::entry;
 use fcs_core::executive::{Executive, Serviced};
