@@ -4,20 +4,13 @@
 
 use sil_runner::run::{Outcome, PlantKind, RunOptions, run_scenario};
 use sil_runner::scenario::{Mode, Scenario, Structure};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
+mod support;
+use support::repo;
 
 fn options(out: &Path, mode: Mode) -> RunOptions {
-    let mut o = RunOptions::new(out);
-    o.mode = mode;
-    o.progress = false;
-    o.plots = false;
-    o.plant = PlantKind::Aeroelastic;
-    o.exe = Some(PathBuf::from(env!("CARGO_BIN_EXE_sil-runner")));
-    o
+    support::options(out, mode, PlantKind::Aeroelastic)
 }
 
 #[test]

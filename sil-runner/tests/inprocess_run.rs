@@ -6,30 +6,11 @@
 
 use sil_runner::run::{Outcome, RunOptions, plant_identity, run_scenario};
 use sil_runner::scenario::{DEFAULT_PLANT, PlantKind, Scenario, Structure};
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+mod support;
 use std::process::Command;
-
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-/// A shipped scenario's text with its vehicle path made absolute (scenario vehicle paths are
-/// relative to the repository root, and tests run in the crate's directory).
-fn read_scenario(path: PathBuf) -> std::io::Result<String> {
-    let vehicle = repo().join("vehicles/flying-wing.toml");
-    Ok(std::fs::read_to_string(path)?.replace(
-        "\"vehicles/flying-wing.toml\"",
-        &format!("{:?}", vehicle.to_str().unwrap()),
-    ))
-}
-
-/// A fresh, empty scratch directory unique to this process and test.
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sil-runner-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use support::{read_scenario, repo, scratch};
 
 /// Library options for these stand-in tests: the plant is pinned (not the default plant).
 fn quiet(out: &Path) -> RunOptions {

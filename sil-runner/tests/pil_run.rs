@@ -9,17 +9,13 @@
 
 use sil_runner::run::{Outcome, RunError, RunOptions, run_scenario};
 use sil_runner::scenario::{Mode, PlantKind, Scenario};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
+mod support;
+use support::{repo, scratch};
 
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sil-pil-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn options(out: &Path, mode: Mode) -> RunOptions {
+    support::options(out, mode, PlantKind::Aeroelastic)
 }
 
 /// One PIL test at a time: emulators are counted by parent process (this one), and each
@@ -49,16 +45,6 @@ fn climb(end_s: f64) -> Scenario {
         .to_string_lossy()
         .into_owned();
     s
-}
-
-fn options(out: &Path, mode: Mode) -> RunOptions {
-    let mut o = RunOptions::new(out);
-    o.mode = mode;
-    o.progress = false;
-    o.plots = false;
-    o.plant = PlantKind::Aeroelastic;
-    o.exe = Some(PathBuf::from(env!("CARGO_BIN_EXE_sil-runner")));
-    o
 }
 
 /// Emulators whose parent is this test process (none may outlive its run).

@@ -10,32 +10,14 @@ use serde_json::Value;
 use sil_runner::run::{Outcome, RunOptions, Summary, run_scenario};
 use sil_runner::scenario::{Mode, PlantKind, Scenario, Structure};
 use std::path::{Path, PathBuf};
+
+mod support;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
+use support::{read_scenario, repo, scratch};
 
 const EXE: &str = env!("CARGO_BIN_EXE_sil-runner");
 const CSVS: [&str; 4] = ["truth.csv", "commands.csv", "telemetry.csv", "sensors.csv"];
-
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-/// A shipped scenario's text with its vehicle path made absolute (scenario vehicle paths are
-/// relative to the repository root, and tests run in the crate's directory).
-fn read_scenario(path: PathBuf) -> std::io::Result<String> {
-    let vehicle = repo().join("vehicles/flying-wing.toml");
-    Ok(std::fs::read_to_string(path)?.replace(
-        "\"vehicles/flying-wing.toml\"",
-        &format!("{:?}", vehicle.to_str().unwrap()),
-    ))
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sil-proc-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// climb-light shortened to `end_s`, seeded noise on every sensor, and a 10 % payload step at
 /// t = 10 s (or half the run) that is re-uploaded to the controller (a mission sent by the
