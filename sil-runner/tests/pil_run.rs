@@ -1,6 +1,7 @@
 //! Processor in the loop (`--mode pil`): the f32 flight software as firmware on QEMU's
 //! mps2-an386 (Cortex-M4F) answers every frame with the same bits as the host's lockstep run,
-//! reports its instruction counts, stack and image sizes, and a dead, hung or refusing board is
+//! reports its instruction counts, stack and image sizes within `hal/boards/mps2/
+//! target-budget.toml` (the CI gate), and a dead, hung or refusing board is
 //! handled like a lost or refusing flight-software process (failsafe, summary, logs kept, no
 //! emulator left running).
 //!
@@ -113,6 +114,51 @@ fn pil_commands_equal_lockstep_and_the_target_figures_are_reported() {
     assert!((e.p50_us.0 - n.p50 as f64 / 168.0).abs() < 1e-6);
     assert!(ls.target.is_none());
     assert!(our_emulators().is_empty());
+    within_target_budget(&t);
+}
+
+/// The M4F firmware's figures against `hal/boards/mps2/target-budget.toml`: each quantity at
+/// its regression `ceiling` where it has one (a target not met yet), else at its `target`.
+fn within_target_budget(t: &sil_runner::pil::TargetReport) {
+    let path = repo().join("hal/boards/mps2/target-budget.toml");
+    let budget: toml::Table = std::fs::read_to_string(&path).unwrap().parse().unwrap();
+    let n = t.instructions_per_step.unwrap();
+    let figures = [
+        ("normal_step_instructions", n.p50),
+        ("worst_step_instructions", n.max),
+        ("stack_peak_bytes", u64::from(t.stack_peak_bytes.unwrap())),
+        ("flash_bytes", t.flash_bytes),
+        ("ram_bytes", t.ram_bytes),
+    ];
+    assert_eq!(
+        budget.len(),
+        figures.len(),
+        "{}: one entry per figure",
+        path.display()
+    );
+    eprintln!("{} ({}, {}), {}", t.board, t.cpu, t.precision, t.emulator);
+    eprintln!(
+        "{:28} {:>10} {:>10} {:>10}  result",
+        "quantity", "measured", "target", "ceiling"
+    );
+    let mut over = Vec::new();
+    for (key, value) in figures {
+        let entry = budget[key].as_table().unwrap();
+        let target = entry["target"].as_integer().unwrap() as u64;
+        let ceiling = entry.get("ceiling").map(|c| c.as_integer().unwrap() as u64);
+        let gate = ceiling.unwrap_or(target);
+        let status = match (value <= gate, value <= target) {
+            (true, true) => "ok (target met)".to_string(),
+            (true, false) => format!("ok (target missed by {})", value - target),
+            (false, _) => format!("OVER {gate}"),
+        };
+        let c = ceiling.map_or("-".to_string(), |c| c.to_string());
+        eprintln!("{key:28} {value:>10} {target:>10} {c:>10}  {status}");
+        if value > gate {
+            over.push(key);
+        }
+    }
+    assert!(over.is_empty(), "over budget: {over:?}");
 }
 
 #[test]
