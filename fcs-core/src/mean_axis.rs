@@ -83,7 +83,7 @@ impl<T: Real> Default for PointMass<T> {
 pub enum MassModelError {
     /// No room left (capacity `NM`).
     Full,
-    /// A node index is not below `NN`.
+    /// A node index is not below the shape's node count.
     BadNode,
     /// Negative, non-finite or implausible (> [`INPUT_LIMIT`]) mass, offset or inertia, or a
     /// non-symmetric inertia.
@@ -141,13 +141,14 @@ impl<T: Real, const NM: usize> MassModel<T, NM> {
     /// taken as the beam ends). This is the trapezoidal rule for the mass integrals: the
     /// translational inertia of a uniform straight wing is over-estimated by h²/(2a²) relative
     /// (h node spacing, a half span; 0.35 % for 24 elements on the 73-m wing).
-    pub fn add_beam<const NN: usize>(
+    pub fn add_beam(
         &mut self,
-        node_arc_length_m: &[T; NN],
+        node_arc_length_m: &[T],
         mass_per_length_kg_m: T,
         section_inertia_per_length_kg_m: [T; 3],
     ) -> Result<(), MassModelError> {
-        if NN < 2
+        let nn = node_arc_length_m.len();
+        if nn < 2
             || node_arc_length_m.windows(2).any(|w| match w {
                 [a, b] => b <= a,
                 _ => false,
@@ -157,7 +158,7 @@ impl<T: Real, const NM: usize> MassModel<T, NM> {
         }
         let [i11, i22, i33] = section_inertia_per_length_kg_m;
         let half = T::cast_f64(0.5);
-        for n in 0..NN {
+        for n in 0..nn {
             let s = node_arc_length_m.get(n).copied().unwrap_or_else(T::zero);
             let prev = n
                 .checked_sub(1)
@@ -699,14 +700,14 @@ pub struct MeanAxisEstimator<T, const NN: usize, const NM: usize> {
 
 impl<T: Real, const NN: usize, const NM: usize> MeanAxisEstimator<T, NN, NM> {
     /// Build from a mass model and the undeformed shape (the Buckens reference). Every body must
-    /// reference a node below `NN`.
+    /// reference a node in use in `undeformed`.
     pub fn new(
         mass: MassModel<T, NM>,
         undeformed: &NodeShape<T, NN>,
         rotary_inertia: RotaryInertia,
     ) -> Result<Self, MassModelError> {
         for p in mass.active() {
-            if p.node >= NN {
+            if p.node >= undeformed.node_count.min(NN) {
                 return Err(MassModelError::BadNode);
             }
             check_point(p)?;
@@ -821,10 +822,14 @@ impl<T: Real, const NN: usize, const NM: usize> MeanAxisEstimator<T, NN, NM> {
         let ok = |x: &T| x.is_finite_real() && x.abs() <= lim;
         let finite_v = |v: &Vector3<T>| v.iter().all(ok);
         let finite_m = |m: &Matrix3<T>| m.iter().all(ok);
-        if !(shape.position_r_m.iter().all(finite_v)
-            && shape.c_br.iter().all(finite_m)
-            && velocity_rel_r_m_s.iter().all(finite_v)
-            && omega_rel_r_rad_s.iter().all(finite_v)
+        let nodes = shape.node_count.min(NN);
+        let (positions, frames) = (shape.positions(), shape.frames());
+        let velocities = velocity_rel_r_m_s.get(..nodes).unwrap_or(&[]);
+        let omegas = omega_rel_r_rad_s.get(..nodes).unwrap_or(&[]);
+        if !(positions.iter().all(finite_v)
+            && frames.iter().all(finite_m)
+            && velocities.iter().all(finite_v)
+            && omegas.iter().all(finite_v)
             && finite_v(&root.position_i_m)
             && finite_v(&root.velocity_i_m_s)
             && finite_v(&root.omega_r_rad_s)
@@ -853,10 +858,10 @@ impl<T: Real, const NN: usize, const NM: usize> MeanAxisEstimator<T, NN, NM> {
             .zip(self.ws_c.iter_mut())
         {
             let (Some(rn), Some(cn), Some(vn), Some(wn)) = (
-                shape.position_r_m.get(p.node),
-                shape.c_br.get(p.node),
-                velocity_rel_r_m_s.get(p.node),
-                omega_rel_r_rad_s.get(p.node),
+                positions.get(p.node),
+                frames.get(p.node),
+                velocities.get(p.node),
+                omegas.get(p.node),
             ) else {
                 continue;
             };

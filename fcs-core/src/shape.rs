@@ -36,8 +36,10 @@
 //!   y ← y + dt/(τ + dt) (x − y) (backward-Euler discretisation of τ y' + y = x). The results
 //!   are velocities and angular velocities of the node frames RELATIVE to R, in R components.
 //!
-//! Sizes are fixed at compile time (`NS` stations, `NN` nodes, at most [`MAX_KINKS_PER_HALF`]
-//! kinks per half); every loop is bounded; no allocation. [`ShapeEstimator`] holds geometry,
+//! Capacities are fixed at compile time (`NS` stations, `NN` nodes, at most
+//! [`MAX_KINKS_PER_HALF`] kinks per half) and the counts in use come with the geometry
+//! ([`WingGeometry::station_count`], [`WingGeometry::node_count`]), so one build serves wings of
+//! different discretisations; every loop is bounded by the capacities; no allocation. [`ShapeEstimator`] holds geometry,
 //! workspace and state and updates in place once per sensor frame.
 
 use crate::Real;
@@ -48,7 +50,7 @@ use nalgebra::{Matrix3, Vector3};
 pub const MAX_KINKS_PER_HALF: usize = 8;
 /// Upper bound of [`WingGeometry::substeps`] (sub-steps per breakpoint interval).
 pub const MAX_SUBSTEPS: usize = 256;
-/// Upper bound for `NN` and `NS` accepted by [`WingGeometry::new`].
+/// Upper bound for the node and station counts accepted by [`WingGeometry::new`].
 pub const MAX_POINTS: usize = 64;
 /// Plausibility limit of a measured curvature component (1/m): a station reporting a bending
 /// radius below 1 mm is treated as failed (invalid).
@@ -142,7 +144,7 @@ pub enum Interpolation {
 /// Why a [`WingGeometry`] was rejected.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum GeometryError {
-    /// `NN` or `NS` is zero or larger than [`MAX_POINTS`].
+    /// No node or no station, more than the capacity `NN` / `NS` or than [`MAX_POINTS`].
     BadSize,
     /// A value is NaN or infinite.
     NonFinite,
@@ -154,6 +156,10 @@ pub enum GeometryError {
     BadKinks,
     /// `substeps` is 0 or larger than [`MAX_SUBSTEPS`], or the filter constant is negative.
     BadParameter,
+    /// More stations than a [`hal::SensorFrame`] carries ([`hal::MAX_STRAIN_STATIONS`]): the
+    /// controller could never read them (refused by the controller, not by
+    /// [`WingGeometry::new`], which serves the estimator alone too).
+    StationsExceedFrame,
 }
 
 /// Onboard geometry configuration of the shape reconstruction (built by host code from the
@@ -164,9 +170,15 @@ pub struct WingGeometry<T, const NS: usize, const NN: usize> {
     pub right: HalfWing<T>,
     /// Left half (s < 0); its lengths are distances |s|.
     pub left: HalfWing<T>,
-    /// Signed arc lengths of the output nodes (m), strictly increasing.
+    /// Nodes in use (1..=`NN`).
+    pub node_count: usize,
+    /// Strain-sensor stations in use (1..=`NS`).
+    pub station_count: usize,
+    /// Signed arc lengths of the output nodes (m), strictly increasing; entries past
+    /// `node_count` are ignored.
     pub node_arc_length_m: [T; NN],
-    /// Signed arc lengths of the strain-sensor stations (m), strictly increasing.
+    /// Signed arc lengths of the strain-sensor stations (m), strictly increasing; entries past
+    /// `station_count` are ignored.
     pub station_arc_length_m: [T; NS],
     /// Curvature beyond the outermost valid station.
     pub extrapolation: Extrapolation,
@@ -179,18 +191,24 @@ pub struct WingGeometry<T, const NS: usize, const NN: usize> {
 }
 
 impl<T: Real, const NS: usize, const NN: usize> WingGeometry<T, NS, NN> {
-    /// Validate and build a geometry. `substeps` = 4 and τ = 0.1 s are reasonable defaults for
-    /// the reference wing (see the tests for the discretisation error they give).
+    /// Validate and build a geometry from the node and station arc lengths in use (at most `NN`
+    /// and `NS` of them). `substeps` = 4 and τ = 0.1 s are reasonable defaults for the
+    /// reference wing (see the tests for the discretisation error they give).
     pub fn new(
         right: HalfWing<T>,
         left: HalfWing<T>,
-        node_arc_length_m: [T; NN],
-        station_arc_length_m: [T; NS],
+        node_arc_length_m: &[T],
+        station_arc_length_m: &[T],
         extrapolation: Extrapolation,
         substeps: usize,
         rate_filter_time_constant_s: T,
     ) -> Result<Self, GeometryError> {
-        if NN == 0 || NS == 0 || NN > MAX_POINTS || NS > MAX_POINTS {
+        let (node_count, station_count) = (node_arc_length_m.len(), station_arc_length_m.len());
+        if node_count == 0
+            || station_count == 0
+            || node_count > NN.min(MAX_POINTS)
+            || station_count > NS.min(MAX_POINTS)
+        {
             return Err(GeometryError::BadSize);
         }
         if substeps == 0
@@ -226,7 +244,7 @@ impl<T: Real, const NS: usize, const NN: usize> WingGeometry<T, NS, NN> {
                 return Err(GeometryError::NonFinite);
             }
         }
-        for list in [&node_arc_length_m[..], &station_arc_length_m[..]] {
+        for list in [node_arc_length_m, station_arc_length_m] {
             if list.iter().any(|x| !x.is_finite_real()) {
                 return Err(GeometryError::NonFinite);
             }
@@ -243,22 +261,46 @@ impl<T: Real, const NS: usize, const NN: usize> WingGeometry<T, NS, NN> {
                 return Err(GeometryError::OutsideSpan);
             }
         }
+        let mut nodes = [T::zero(); NN];
+        for (d, s) in nodes.iter_mut().zip(node_arc_length_m) {
+            *d = *s;
+        }
+        let mut stations = [T::zero(); NS];
+        for (d, s) in stations.iter_mut().zip(station_arc_length_m) {
+            *d = *s;
+        }
         Ok(Self {
             right,
             left,
-            node_arc_length_m,
-            station_arc_length_m,
+            node_count,
+            station_count,
+            node_arc_length_m: nodes,
+            station_arc_length_m: stations,
             extrapolation,
             interpolation: Interpolation::Linear,
             substeps,
             rate_filter_time_constant_s,
         })
     }
+
+    /// Signed arc lengths of the nodes in use (m).
+    pub fn nodes(&self) -> &[T] {
+        self.node_arc_length_m.get(..self.node_count).unwrap_or(&[])
+    }
+
+    /// Signed arc lengths of the stations in use (m).
+    pub fn stations(&self) -> &[T] {
+        self.station_arc_length_m
+            .get(..self.station_count)
+            .unwrap_or(&[])
+    }
 }
 
 /// Node positions and orientations of one reconstruction, relative to the root frame R.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NodeShape<T, const NN: usize> {
+    /// Nodes in use (`<= NN`); entries past it are ignored.
+    pub node_count: usize,
     /// Position of node n on the reference line, R components (m).
     pub position_r_m: [Vector3<T>; NN],
     /// C^{B_n R}: maps R components to the local beam frame B_n of node n. A node exactly at a
@@ -266,9 +308,22 @@ pub struct NodeShape<T, const NN: usize> {
     pub c_br: [Matrix3<T>; NN],
 }
 
+impl<T, const NN: usize> NodeShape<T, NN> {
+    /// Positions of the nodes in use.
+    pub fn positions(&self) -> &[Vector3<T>] {
+        self.position_r_m.get(..self.node_count).unwrap_or(&[])
+    }
+
+    /// Frames C^{B_n R} of the nodes in use.
+    pub fn frames(&self) -> &[Matrix3<T>] {
+        self.c_br.get(..self.node_count).unwrap_or(&[])
+    }
+}
+
 impl<T: Real, const NN: usize> Default for NodeShape<T, NN> {
     fn default() -> Self {
         Self {
+            node_count: NN,
             position_r_m: [Vector3::zeros(); NN],
             c_br: [Matrix3::identity(); NN],
         }
@@ -330,7 +385,7 @@ impl<T: Real, const NS: usize> CurvatureProfile<T, NS> {
         self.tip_left_m = -geometry.left.tip_abs_arc_length_m;
         let mut n = 0;
         for ((s, k), ok) in geometry
-            .station_arc_length_m
+            .stations()
             .iter()
             .zip(kappa_b_per_m.iter())
             .zip(valid.iter())
@@ -492,9 +547,10 @@ pub fn reconstruct<T: Real, const NS: usize, const NN: usize>(
     profile: &CurvatureProfile<T, NS>,
     out: &mut NodeShape<T, NN>,
 ) {
+    out.node_count = geometry.node_count.min(NN);
     // Nodes at the root itself.
     for ((s, r), c) in geometry
-        .node_arc_length_m
+        .nodes()
         .iter()
         .zip(out.position_r_m.iter_mut())
         .zip(out.c_br.iter_mut())
@@ -552,7 +608,7 @@ fn half_pass<T: Real, const NS: usize, const NN: usize>(
     }
     let mut next_station = station_u(profile, side, station_i);
     let nodes = geometry
-        .node_arc_length_m
+        .nodes()
         .iter()
         .zip(out.position_r_m.iter_mut().zip(out.c_br.iter_mut()));
     // Visit this half's nodes in outward order.
@@ -691,8 +747,8 @@ impl<T: Real, const NS: usize, const NN: usize> ShapeEstimator<T, NS, NN> {
 
     /// Reconstruct from one sensor frame: elastic curvatures κ_j (B components, 1/m) with their
     /// validity flags, `dt_s` since the previous frame. Updates shape and rates in place.
-    /// Cost: one SO(3) exponential and left Jacobian per sub-step, (NN + NS + kinks) × substeps
-    /// sub-steps at most.
+    /// Cost: one SO(3) exponential and left Jacobian per sub-step, (nodes + stations + kinks) ×
+    /// substeps sub-steps at most. Entries past the geometry's station count are ignored.
     pub fn update(
         &mut self,
         kappa_b_per_m: &[Vector3<T>; NS],
@@ -719,6 +775,7 @@ impl<T: Real, const NS: usize, const NN: usize> ShapeEstimator<T, NS, NN> {
                 .zip(self.shape.position_r_m.iter().zip(self.shape.c_br.iter()))
                 .zip(self.previous.position_r_m.iter())
                 .zip(self.previous.c_br.iter())
+                .take(self.geometry.node_count)
             {
                 let v_raw = (r1 - r0) * inv_dt;
                 // exp(−ω_b~ dt) = C1 C0^T with ω_b in B components; R components: C1^T ω_b.
@@ -750,14 +807,14 @@ impl<T: Real, const NS: usize, const NN: usize> ShapeEstimator<T, NS, NN> {
 /// Why a [`hal::StrainArray`] could not be mapped onto a geometry.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum StrainMappingError {
-    /// `station_count` differs from `NS`.
+    /// `station_count` differs from the geometry's.
     CountMismatch,
     /// A station's arc length differs from the geometry's by more than 1 mm.
     ArcLengthMismatch,
 }
 
-/// Map one [`hal::StrainArray`] (f32 wire data) onto the `NS` stations of a geometry: fills the
-/// curvatures and validity flags (`station_valid` bit j; a station is also invalid if the
+/// Map one [`hal::StrainArray`] (f32 wire data) onto the stations of a geometry: fills the
+/// curvatures and validity flags of the stations in use (`station_valid` bit j; a station is also invalid if the
 /// frame-level `strain_channel_valid` is false). The station layout must match the geometry (count
 /// and arc lengths within 1 mm); otherwise every station is marked invalid and the mismatch is
 /// returned, so [`ShapeEstimator::update`] then holds the previous shape.
@@ -769,12 +826,13 @@ pub fn stations_from_hal<T: Real, const NS: usize, const NN: usize>(
     valid: &mut [bool; NS],
 ) -> Result<(), StrainMappingError> {
     *valid = [false; NS];
-    if usize::try_from(strain.station_count).ok() != Some(NS) {
+    let n = geometry.station_count;
+    if usize::try_from(strain.station_count).ok() != Some(n) || n > hal::MAX_STRAIN_STATIONS {
         return Err(StrainMappingError::CountMismatch);
     }
     let tol = T::cast_f64(1.0e-3);
     if geometry
-        .station_arc_length_m
+        .stations()
         .iter()
         .zip(strain.arc_length_m.iter())
         .any(|(g, h)| (*g - T::cast_f32(*h)).abs() > tol)
@@ -785,6 +843,7 @@ pub fn stations_from_hal<T: Real, const NS: usize, const NN: usize>(
         .iter_mut()
         .zip(valid.iter_mut())
         .zip(strain.curvature_b_per_m.iter())
+        .take(n)
         .enumerate()
     {
         let [a, b, c] = *src;

@@ -83,8 +83,8 @@ pub fn seed_geometry<T: Real>() -> Result<WingGeometry<T, STATION_COUNT, NODE_CO
     WingGeometry::new(
         half,
         half,
-        node_arc_lengths(),
-        station_arc_lengths(),
+        &node_arc_lengths(),
+        &station_arc_lengths(),
         Extrapolation::TaperToTip,
         4,
         T::cast_f64(0.1),

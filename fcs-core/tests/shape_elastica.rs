@@ -19,7 +19,7 @@ fn cantilever(substeps: usize) -> WingGeometry<f64, NS, NN> {
     let right = HalfWing::straight_with_kinks(L, &[]);
     let left = HalfWing::straight_with_kinks(L, &[]);
     let pts: [f64; NN] = core::array::from_fn(|i| L * i as f64 / (NN - 1) as f64);
-    WingGeometry::new(right, left, pts, pts, Extrapolation::Hold, substeps, 0.0).unwrap()
+    WingGeometry::new(right, left, &pts, &pts, Extrapolation::Hold, substeps, 0.0).unwrap()
 }
 
 #[test]

@@ -26,7 +26,7 @@ fn nodes() -> [f64; NN] {
 fn geometry(dihedral_deg: f64) -> WingGeometry<f64, NS, NN> {
     let half = HalfWing::straight_with_kinks(HALF, &[(KINK, dihedral_deg.to_radians())]);
     let st: [f64; NS] = core::array::from_fn(|j| -34.29 + 4.572 * j as f64);
-    WingGeometry::new(half, half, nodes(), st, Extrapolation::TaperToTip, 4, 0.0).unwrap()
+    WingGeometry::new(half, half, &nodes(), &st, Extrapolation::TaperToTip, 4, 0.0).unwrap()
 }
 
 /// Wing lumped on the nodes, payload at the root, two pods 0.9144 m below the kinks (P&H 2006),
@@ -469,8 +469,16 @@ fn combined_estimator_f32_agrees_with_f64() {
         let half = HalfWing::straight_with_kinks(c(HALF), &[(c(KINK), c(10f64.to_radians()))]);
         let n: [T; NN] = core::array::from_fn(|i| c(-HALF + 3.048 * i as f64));
         let st: [T; NS] = core::array::from_fn(|j| c(-34.29 + 4.572 * j as f64));
-        let g =
-            WingGeometry::new(half, half, n, st, Extrapolation::TaperToTip, 4, c(0.05)).unwrap();
+        let g = WingGeometry::<T, NS, NN>::new(
+            half,
+            half,
+            &n,
+            &st,
+            Extrapolation::TaperToTip,
+            4,
+            c(0.05),
+        )
+        .unwrap();
         let mut m = MassModel::<T, NM>::default();
         m.add_beam(&n, c(MU), [c(SEC[0]), c(SEC[1]), c(SEC[2])])
             .unwrap();

@@ -30,8 +30,8 @@ fn geometry<T: Real>(
     WingGeometry::new(
         half,
         half,
-        nodes(),
-        stations(),
+        &nodes(),
+        &stations(),
         extrapolation,
         substeps,
         T::zero(),
@@ -338,23 +338,42 @@ fn geometry_validation() {
     let mut n = nodes::<f64>();
     n.swap(3, 4);
     assert_eq!(
-        WingGeometry::new(half, half, n, stations(), Extrapolation::Hold, 4, 0.0).unwrap_err(),
+        WingGeometry::<f64, NS, NN>::new(half, half, &n, &stations(), Extrapolation::Hold, 4, 0.0)
+            .unwrap_err(),
         GeometryError::NotSorted
     );
     let mut n = nodes::<f64>();
     n[NN - 1] = 40.0;
     assert_eq!(
-        WingGeometry::new(half, half, n, stations(), Extrapolation::Hold, 4, 0.0).unwrap_err(),
+        WingGeometry::<f64, NS, NN>::new(half, half, &n, &stations(), Extrapolation::Hold, 4, 0.0)
+            .unwrap_err(),
         GeometryError::OutsideSpan
     );
     assert_eq!(
-        WingGeometry::new(half, half, nodes(), stations(), Extrapolation::Hold, 0, 0.0)
-            .unwrap_err(),
+        WingGeometry::<f64, NS, NN>::new(
+            half,
+            half,
+            &nodes(),
+            &stations(),
+            Extrapolation::Hold,
+            0,
+            0.0
+        )
+        .unwrap_err(),
         GeometryError::BadParameter
     );
     let bad = HalfWing::straight_with_kinks(HALF, &[(30.0, 0.1), (20.0, 0.1)]);
     assert_eq!(
-        WingGeometry::new(bad, half, nodes(), stations(), Extrapolation::Hold, 4, 0.0).unwrap_err(),
+        WingGeometry::<f64, NS, NN>::new(
+            bad,
+            half,
+            &nodes(),
+            &stations(),
+            Extrapolation::Hold,
+            4,
+            0.0
+        )
+        .unwrap_err(),
         GeometryError::BadKinks
     );
 }

@@ -39,7 +39,7 @@ fn estimator(cubic: bool) -> FlexibleStateEstimator<f64, NS, NN, NN> {
     let nodes: [f64; NN] = core::array::from_fn(|i| -20.0 + 5.0 * i as f64);
     let st: [f64; NS] = [-17.0, -9.0, -2.0, 2.0, 9.0, 17.0];
     let mut g =
-        WingGeometry::new(half, half, nodes, st, Extrapolation::TaperToTip, 2, 0.1).unwrap();
+        WingGeometry::new(half, half, &nodes, &st, Extrapolation::TaperToTip, 2, 0.1).unwrap();
     if cubic {
         g.interpolation = Interpolation::CubicHermite;
     }
