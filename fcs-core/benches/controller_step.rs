@@ -13,7 +13,7 @@ use fcs_core::Real;
 #[path = "../tests/support/mod.rs"]
 mod support;
 
-use fcs_core::vehicle::{self, SeedController};
+use fcs_core::vehicle::{self, FlightController};
 use hal::{ControllerMode, MissionUpload, PathSpec, SensorFrame, TurnDirection};
 use std::hint::black_box;
 use std::time::Instant;
@@ -25,7 +25,7 @@ fn run<T: Real>(label: &str, steps: usize, quiet: bool) {
         ..MissionUpload::default()
     };
     let cfg = vehicle::seed_config::<T>(T::cast_f64(45.35)).expect("seed configuration");
-    let mut c = SeedController::<T>::init(cfg, &mission).expect("controller init");
+    let mut c = FlightController::<T>::init(cfg, &mission).expect("controller init");
     let frames: Vec<SensorFrame> = (0..(steps + 60) as u64).map(frame).collect();
     // Warm up into Normal mode (50-frame recovery run).
     for f in &frames[..60] {
@@ -55,7 +55,7 @@ fn run<T: Real>(label: &str, steps: usize, quiet: bool) {
 /// The callgrind window: one controller step per frame, nothing else (kept out of line so its
 /// name can toggle instruction collection).
 #[inline(never)]
-fn measured_steps<T: Real>(c: &mut SeedController<T>, frames: &[SensorFrame]) {
+fn measured_steps<T: Real>(c: &mut FlightController<T>, frames: &[SensorFrame]) {
     for f in frames {
         black_box(c.step(black_box(f)));
     }

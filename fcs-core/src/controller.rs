@@ -8,8 +8,10 @@
 //!   ─► supervisor.command (mode logic, allocation, saturation, sanitize) ─► ActuatorCommand
 //! ```
 //!
-//! All state is fixed-size (`NS` strain stations, `NN` shape nodes, `NM` mass bodies,
-//! `NSTRIP = NN − 1` aerodynamic strips); nothing allocates, every loop is bounded and every
+//! All state is fixed-size: the const generics are capacities (`NS` strain stations, `NN` shape
+//! nodes, `NM` mass bodies, `NSTRIP` aerodynamic strips) and the vehicle's counts in use come
+//! with the configuration (one strip per element: nodes − 1 strips), so one build flies any
+//! vehicle that fits. Nothing allocates, every loop is bounded and every
 //! iterative solver has a cap whose status reaches the telemetry. The controller reads no clock:
 //! time comes from the sensor frames, and the step duration in the telemetry is filled in by the
 //! executive that owns the clock (`hal::traits::MonotonicClock`).
@@ -75,7 +77,7 @@ pub struct ControllerConfig<T: Real, const NS: usize, const NN: usize, const NM:
 pub enum ConfigError {
     /// The geometry or sensor layout is invalid.
     Geometry(GeometryError),
-    /// `NSTRIP` is not `NN − 1`.
+    /// The geometry's node count minus one (its strips) exceeds the strip capacity `NSTRIP`.
     StripCount,
     /// The mass model is invalid or the payload body index is out of range.
     Mass(MassModelError),
@@ -107,7 +109,7 @@ impl ConfigError {
     /// representative of the variants that carry one.
     const TABLE: [(u32, &'static str); 13] = [
         (1, "geometry or sensor layout invalid"),
-        (2, "strip count is not node count - 1"),
+        (2, "strips (nodes - 1) exceed the strip capacity"),
         (3, "mass model invalid or payload body out of range"),
         (4, "engine node index out of range"),
         (5, "onboard model cannot be built from the undeformed shape"),
@@ -227,10 +229,18 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
         config: ControllerConfig<T, NS, NN, NM>,
         mission: &MissionUpload,
     ) -> Result<Self, ConfigError> {
-        if NSTRIP + 1 != NN {
+        let g = &config.geometry;
+        if g.node_count == 0 || g.node_count > NN || g.station_count == 0 || g.station_count > NS {
+            return Err(ConfigError::Geometry(GeometryError::BadSize));
+        }
+        // A sensor frame carries at most this many stations; a wider layout could never be read.
+        if g.station_count > hal::MAX_STRAIN_STATIONS {
+            return Err(ConfigError::Geometry(GeometryError::StationsExceedFrame));
+        }
+        if g.node_count < 2 || g.node_count - 1 > NSTRIP {
             return Err(ConfigError::StripCount);
         }
-        if config.engine_nodes.iter().any(|&n| n >= NN) {
+        if config.engine_nodes.iter().any(|&n| n >= g.node_count) {
             return Err(ConfigError::EngineNode);
         }
         if !config.ndi.is_valid() {
@@ -402,7 +412,8 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
                 &mut valid,
             );
             if mapped.is_ok() {
-                for (j, v) in valid.iter_mut().enumerate() {
+                let stations = self.config.geometry.station_count;
+                for (j, v) in valid.iter_mut().enumerate().take(stations) {
                     let bit = u32::try_from(j)
                         .ok()
                         .and_then(|j| 1u32.checked_shl(j))
@@ -521,7 +532,7 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
     ) -> Result<RigidAircraft<T, NSTRIP>, ModelError> {
         RigidAircraft::from_node_shape(
             shape,
-            &self.config.geometry.node_arc_length_m,
+            self.config.geometry.nodes(),
             &self.config.engine_nodes,
             &self.config.section,
             &self.estimator.mean_axis.out,
@@ -619,6 +630,7 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
 fn placeholder_aircraft<T: Real, const NSTRIP: usize>() -> RigidAircraft<T, NSTRIP> {
     use crate::model::{Engine, Strip};
     RigidAircraft {
+        strip_count: 0,
         strips: [Strip::default(); NSTRIP],
         engines: [Engine::default(); ENGINE_COUNT],
         mass_kg: T::one(),

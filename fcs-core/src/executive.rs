@@ -21,7 +21,7 @@
 //! peak in a [`BoardReport`] after every step (`docs/porting.md`).
 
 use crate::controller::ConfigError;
-use crate::vehicle::{SeedController, seed_config};
+use crate::vehicle::{FlightController, seed_config};
 use hal::serial::{ByteStream, LinkError, SerialLink};
 use hal::traits::{ActuatorSink, GroundLink, MonotonicClock, SensorSource};
 use hal::{BoardReport, BoardState, MissionUpload};
@@ -61,7 +61,7 @@ pub enum Serviced {
 
 /// The executive's state around one f32 seed controller.
 pub struct Executive<'c, K: TickCounter, P: StackProbe> {
-    controller: &'c mut Option<SeedController<f32>>,
+    controller: &'c mut Option<FlightController<f32>>,
     counter: K,
     probe: P,
     report: BoardReport,
@@ -72,7 +72,7 @@ pub struct Executive<'c, K: TickCounter, P: StackProbe> {
 impl<'c, K: TickCounter, P: StackProbe> Executive<'c, K, P> {
     /// An executive that builds the controller in `controller` (static storage on a board, so
     /// the 20-KB controller never lives on the stack) when the first mission arrives.
-    pub fn new(controller: &'c mut Option<SeedController<f32>>, counter: K, probe: P) -> Self {
+    pub fn new(controller: &'c mut Option<FlightController<f32>>, counter: K, probe: P) -> Self {
         *controller = None;
         let report = BoardReport {
             clock_hz: counter.hz(),
@@ -156,7 +156,7 @@ impl<'c, K: TickCounter, P: StackProbe> Executive<'c, K, P> {
     fn initialise(&mut self, mission: &MissionUpload) -> Serviced {
         let t0 = self.counter.mark();
         let result = seed_config::<f32>(mission.payload_mass_kg)
-            .and_then(|cfg| SeedController::init(cfg, mission));
+            .and_then(|cfg| FlightController::init(cfg, mission));
         let ticks = self.counter.ticks_since(t0);
         match result {
             Ok(c) => {

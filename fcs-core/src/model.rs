@@ -135,12 +135,15 @@ pub struct Engine<T: Real> {
 
 /// The statically deformed aircraft as a rigid body, in mean axes about the cg.
 ///
-/// `NS` strips (≤ [`MAX_STRIPS`]) and [`ENGINE_COUNT`] engines (index 0 = left tip … 4 = right
+/// Up to `NS` strips (capacity ≤ [`MAX_STRIPS`], `strip_count` in use) and [`ENGINE_COUNT`]
+/// engines (index 0 = left tip … 4 = right
 /// tip). The caller rebuilds or updates it from the current shape every control step (paper
 /// §III.C.2); [`RigidAircraft::from_root_frame`] does that from a root-frame description.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RigidAircraft<T: Real, const NS: usize> {
-    /// Aerodynamic strips.
+    /// Strips in use (`<= NS`).
+    pub strip_count: usize,
+    /// Aerodynamic strips; entries past `strip_count` are ignored.
     pub strips: [Strip<T>; NS],
     /// Engines, k = 0 (left tip, i = −2) … 4 (right tip, i = +2).
     pub engines: [Engine<T>; ENGINE_COUNT],
@@ -294,7 +297,7 @@ pub fn forces_and_moments<T: Real, const NS: usize>(
 ) -> Loads<T> {
     let mut aero_f = Vector3::zeros();
     let mut aero_m = Vector3::zeros();
-    for strip in ac.strips.iter() {
+    for strip in ac.active_strips() {
         let v_ma = motion.velocity_ma_m_s + motion.omega_ma_rad_s.cross(&strip.position_ma_m);
         let v_b = strip.c_b_ma * v_ma;
         let delta = section_deflection(strip.flap, controls);
@@ -374,7 +377,7 @@ pub fn force_velocity_jacobian<T: Real, const NS: usize>(
     controls: &Controls<T>,
 ) -> Matrix3<T> {
     let mut j = Matrix3::zeros();
-    for strip in ac.strips.iter() {
+    for strip in ac.active_strips() {
         let v_ma = motion.velocity_ma_m_s + motion.omega_ma_rad_s.cross(&strip.position_ma_m);
         let v_b = strip.c_b_ma * v_ma;
         let delta = section_deflection(strip.flap, controls);
@@ -405,7 +408,7 @@ pub fn control_jacobian<T: Real, const NS: usize>(
     let mut m_de = Vector3::zeros();
     let mut f_da = Vector3::zeros();
     let mut m_da = Vector3::zeros();
-    for strip in ac.strips.iter() {
+    for strip in ac.active_strips() {
         let v_ma = motion.velocity_ma_m_s + motion.omega_ma_rad_s.cross(&strip.position_ma_m);
         let v_b = strip.c_b_ma * v_ma;
         let sl = strip_loads(strip, &v_b, T::zero(), ac.air_density_kg_m3);
@@ -699,7 +702,8 @@ pub fn strips_from_nodes<T: Real>(
 /// Why [`RigidAircraft::from_root_frame`] refused its input.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ModelError {
-    /// `NS` is 0 or larger than [`MAX_STRIPS`].
+    /// No strip, more strips than the capacity `NS` or than [`MAX_STRIPS`], or node and strip
+    /// counts that do not match.
     BadStripCount,
     /// A non-finite number, a non-positive span/chord/mass/density, or a zero thrust axis.
     InvalidInput,
@@ -725,7 +729,7 @@ impl<T: Real, const NS: usize> RigidAircraft<T, NS> {
     /// into MA with `c_ma_r` = C^{MA R} (identity for an undeformed or symmetrically bent wing,
     /// docs/NOTATION.md). İ_cg is set to zero (paper §III.B.1).
     pub fn from_root_frame(
-        strips: &[StripGeometry<T>; NS],
+        strips: &[StripGeometry<T>],
         section: &SectionProperties<T>,
         point_masses: &[PointMass<T>],
         engines: &[EngineGeometry<T>; ENGINE_COUNT],
@@ -733,7 +737,7 @@ impl<T: Real, const NS: usize> RigidAircraft<T, NS> {
         air_density_kg_m3: T,
         gravity_m_s2: T,
     ) -> Result<Self, ModelError> {
-        if NS == 0 || NS > MAX_STRIPS {
+        if strips.is_empty() || strips.len() > NS.min(MAX_STRIPS) {
             return Err(ModelError::BadStripCount);
         }
         let zero = T::zero();
@@ -817,7 +821,7 @@ impl<T: Real, const NS: usize> RigidAircraft<T, NS> {
     /// of `section` (chord, reference axis, coefficients) is used.
     #[allow(clippy::too_many_arguments)]
     pub fn from_root_frame_with_mass(
-        strips: &[StripGeometry<T>; NS],
+        strips: &[StripGeometry<T>],
         section: &SectionProperties<T>,
         engines: &[EngineGeometry<T>; ENGINE_COUNT],
         mass: &MassProperties<T>,
@@ -825,7 +829,7 @@ impl<T: Real, const NS: usize> RigidAircraft<T, NS> {
         air_density_kg_m3: T,
         gravity_m_s2: T,
     ) -> Result<Self, ModelError> {
-        if NS == 0 || NS > MAX_STRIPS {
+        if strips.is_empty() || strips.len() > NS.min(MAX_STRIPS) {
             return Err(ModelError::BadStripCount);
         }
         let zero = T::zero();
@@ -885,6 +889,7 @@ impl<T: Real, const NS: usize> RigidAircraft<T, NS> {
             };
         }
         Ok(Self {
+            strip_count: strips.len(),
             strips: out_strips,
             engines: out_engines,
             mass_kg: mass.mass_kg,
@@ -900,32 +905,34 @@ impl<T: Real, const NS: usize> RigidAircraft<T, NS> {
     /// Glue to the estimators: build from a shape reconstruction (`shape::NodeShape`, node
     /// arc lengths as in `shape::WingGeometry::node_arc_length_m`) and the mean-axis outputs of
     /// the same instant (mass, cg, I_cg, İ_cg, C^{RM}). Strip i spans nodes i and i + 1
-    /// ([`strips_from_nodes`]), so `NS` must be `NN − 1`; engine k sits at node
-    /// `engine_nodes[k]` and thrusts along that node's axis 2. Errors: `BadStripCount` if
-    /// `NS + 1 != NN`, `InvalidInput` for an engine index out of range or degenerate data.
+    /// ([`strips_from_nodes`]), so the model has one strip fewer than `node_arc_length_m` has
+    /// nodes (the nodes in use, as many as `shape` has); engine k sits at node
+    /// `engine_nodes[k]` and thrusts along that node's axis 2. Errors: `BadStripCount` for fewer
+    /// than two nodes, more strips than `NS` or a shape with another node count,
+    /// `InvalidInput` for an engine index out of range or degenerate data.
     #[allow(clippy::too_many_arguments)]
     pub fn from_node_shape<const NN: usize>(
         shape: &crate::shape::NodeShape<T, NN>,
-        node_arc_length_m: &[T; NN],
+        node_arc_length_m: &[T],
         engine_nodes: &[usize; ENGINE_COUNT],
         section: &SectionProperties<T>,
         mean_axis: &crate::mean_axis::MeanAxisOutputs<T>,
         air_density_kg_m3: T,
         gravity_m_s2: T,
     ) -> Result<Self, ModelError> {
-        if NS + 1 != NN {
+        let (positions, frames) = (shape.positions(), shape.frames());
+        let n_strips = node_arc_length_m.len().saturating_sub(1);
+        if positions.len() != node_arc_length_m.len() || n_strips == 0 || n_strips > NS {
             return Err(ModelError::BadStripCount);
         }
-        let mut strips = [StripGeometry::default(); NS];
-        strips_from_nodes(
-            &shape.position_r_m,
-            &shape.c_br,
-            node_arc_length_m,
-            &mut strips,
-        )?;
+        let mut buffer = [StripGeometry::default(); NS];
+        let strips = buffer
+            .get_mut(..n_strips)
+            .ok_or(ModelError::BadStripCount)?;
+        strips_from_nodes(positions, frames, node_arc_length_m, strips)?;
         let mut engines = [EngineGeometry::default(); ENGINE_COUNT];
         for (e, &idx) in engines.iter_mut().zip(engine_nodes.iter()) {
-            let (Some(r), Some(c)) = (shape.position_r_m.get(idx), shape.c_br.get(idx)) else {
+            let (Some(r), Some(c)) = (positions.get(idx), frames.get(idx)) else {
                 return Err(ModelError::InvalidInput);
             };
             *e = EngineGeometry {
@@ -940,7 +947,7 @@ impl<T: Real, const NS: usize> RigidAircraft<T, NS> {
             inertia_rate_ma_kg_m2_s: mean_axis.inertia_cg_dot_ma_kg_m2_s,
         };
         Self::from_root_frame_with_mass(
-            &strips,
+            strips,
             section,
             &engines,
             &mass,
@@ -948,6 +955,11 @@ impl<T: Real, const NS: usize> RigidAircraft<T, NS> {
             air_density_kg_m3,
             gravity_m_s2,
         )
+    }
+
+    /// The strips in use.
+    pub fn active_strips(&self) -> &[Strip<T>] {
+        self.strips.get(..self.strip_count).unwrap_or(&[])
     }
 
     /// The mass properties of this description (for [`Self::from_root_frame_with_mass`]).

@@ -883,7 +883,7 @@ pub fn trim_level_flight<T: Real, const NS: usize>(
     };
     let weight = ac.weight_n().abs().max(T::default_epsilon());
     let chord = ac
-        .strips
+        .active_strips()
         .first()
         .map(|s| s.chord_m)
         .unwrap_or(T::one())
@@ -891,7 +891,7 @@ pub fn trim_level_flight<T: Real, const NS: usize>(
         .max(T::default_epsilon());
     // Initial thrust: profile drag shared by the five engines.
     let half = T::cast_f64(0.5);
-    let drag = ac.strips.iter().fold(zero, |a, s| {
+    let drag = ac.active_strips().iter().fold(zero, |a, s| {
         a + half * ac.air_density_kg_m3 * speed_m_s * speed_m_s * s.chord_m * s.span_m * s.aero.cd0
     });
     let x0 = Vector3::new(drag / T::cast_f64(5.0), T::cast_f64(0.05), T::cast_f64(0.1));

@@ -4,6 +4,12 @@
 //!
 //! A flight build embeds this default; host code (the SIL runner) builds the same structures
 //! from `vehicles/flying-wing.toml` and the tests check that both agree.
+//!
+//! The flight controller's sizes are capacities ([`MAX_STATIONS`], [`MAX_NODES`],
+//! [`MAX_MASS_BODIES`], [`MAX_STRIPS`]; [`FlightController`]): the seed vehicle fills 24 / 25 /
+//! 26 / 24 of them, and another vehicle's counts come with its configuration. The `*_with_capacity`
+//! builders give the same vehicle in a controller of any capacities that hold it
+//! ([`SeedController`] is the smallest).
 
 use crate::Real;
 use crate::controller::{ConfigError, ControllerConfig};
@@ -53,6 +59,25 @@ pub const PAYLOAD_BODY: usize = NODE_COUNT;
 /// Index of the centre node (s = 0).
 pub const CENTRE_NODE: usize = NODE_COUNT / 2;
 
+/// Strain-station capacity of the flight controller: a station per element of a 48-element
+/// wing (a [`hal::SensorFrame`] carries [`hal::MAX_STRAIN_STATIONS`] of them today, and the
+/// controller refuses a layout wider than that).
+pub const MAX_STATIONS: usize = 48;
+/// Node capacity of the flight controller: 48 elements over the span.
+pub const MAX_NODES: usize = MAX_STRIPS + 1;
+/// Mass-body capacity of the flight controller: one per node plus payload, pods and engines.
+pub const MAX_MASS_BODIES: usize = 64;
+/// Strip capacity of the flight controller (one strip per element).
+pub const MAX_STRIPS: usize = 48;
+
+/// The flight controller: capacities fixed at compile time, the vehicle's counts from its
+/// configuration. One build flies the seed vehicle ([`seed_config`]) or any vehicle that fits.
+pub type FlightController<T> =
+    crate::controller::Controller<T, MAX_STATIONS, MAX_NODES, MAX_MASS_BODIES, MAX_STRIPS>;
+
+/// The configuration of a [`FlightController`].
+pub type FlightConfig<T> = ControllerConfig<T, MAX_STATIONS, MAX_NODES, MAX_MASS_BODIES>;
+
 /// Signed arc lengths of the onboard nodes (m), left tip to right tip.
 pub fn node_arc_lengths<T: Real>() -> [T; NODE_COUNT] {
     let mut s = [T::zero(); NODE_COUNT];
@@ -71,10 +96,17 @@ pub fn station_arc_lengths<T: Real>() -> [T; STATION_COUNT] {
     s
 }
 
-/// The seed wing's undeformed geometry with the default sensor layout: 4 integration sub-steps
-/// per interval, 0.1 s deformation-rate filter, curvature tapered to zero at the free tips.
-pub fn seed_geometry<T: Real>() -> Result<WingGeometry<T, STATION_COUNT, NODE_COUNT>, GeometryError>
-{
+/// The seed wing's undeformed geometry at the flight controller's capacities
+/// ([`seed_geometry_with_capacity`]).
+pub fn seed_geometry<T: Real>() -> Result<WingGeometry<T, MAX_STATIONS, MAX_NODES>, GeometryError> {
+    seed_geometry_with_capacity()
+}
+
+/// The seed wing's undeformed geometry with the default sensor layout, in a geometry of
+/// capacities `NS` ≥ 24 stations and `NN` ≥ 25 nodes: 4 integration sub-steps per interval,
+/// 0.1 s deformation-rate filter, curvature tapered to zero at the free tips.
+pub fn seed_geometry_with_capacity<T: Real, const NS: usize, const NN: usize>()
+-> Result<WingGeometry<T, NS, NN>, GeometryError> {
     let kinks = [(
         T::cast_f64(KINK_ABS_ARC_LENGTH_M),
         T::cast_f64(DIHEDRAL_RAD),
@@ -91,10 +123,20 @@ pub fn seed_geometry<T: Real>() -> Result<WingGeometry<T, STATION_COUNT, NODE_CO
     )
 }
 
-/// The seed vehicle's mass model: the wing lumped on the nodes (trapezoidal rule) and the
-/// payload point mass at the centre node (body [`PAYLOAD_BODY`]). The five engines are massless
-/// in the reference data.
-pub fn seed_mass_model<T: Real>(payload_kg: T) -> Result<MassModel<T, MASS_COUNT>, MassModelError> {
+/// The seed vehicle's mass model at the flight controller's capacity
+/// ([`seed_mass_model_with_capacity`]).
+pub fn seed_mass_model<T: Real>(
+    payload_kg: T,
+) -> Result<MassModel<T, MAX_MASS_BODIES>, MassModelError> {
+    seed_mass_model_with_capacity(payload_kg)
+}
+
+/// The seed vehicle's mass model in a model of capacity `NM` ≥ 26: the wing lumped on the nodes
+/// (trapezoidal rule) and the payload point mass at the centre node (body [`PAYLOAD_BODY`]).
+/// The five engines are massless in the reference data.
+pub fn seed_mass_model_with_capacity<T: Real, const NM: usize>(
+    payload_kg: T,
+) -> Result<MassModel<T, NM>, MassModelError> {
     let mut m = MassModel::default();
     let [i11, i22, i33] = SECTION_INERTIA_KG_M;
     m.add_beam(
@@ -116,30 +158,39 @@ pub const ENGINE_NODES: [usize; 5] = [4, 8, 12, 16, 20];
 /// Aerodynamic strips of the onboard model: one per element.
 pub const STRIP_COUNT: usize = NODE_COUNT - 1;
 
-/// The controller for the seed vehicle with its default sensor layout.
+/// The smallest controller that flies the seed vehicle: capacities equal to its counts
+/// (configure it with [`seed_config_with_capacity`]). The flight build uses
+/// [`FlightController`]; both compute the same bits for the seed vehicle.
 pub type SeedController<T> =
     crate::controller::Controller<T, STATION_COUNT, NODE_COUNT, MASS_COUNT, STRIP_COUNT>;
 
-/// The flight build's entry point: one step of the f32 seed controller. Non-generic, so a
+/// The flight build's entry point: one step of the f32 flight controller. Non-generic, so a
 /// library build for the flight computer contains the whole monomorphised step (this is what
 /// the `.text` size figure in the README measures).
 pub fn step_seed_f32(
-    controller: &mut SeedController<f32>,
+    controller: &mut FlightController<f32>,
     frame: &hal::SensorFrame,
 ) -> crate::controller::StepOutput {
     controller.step(frame)
 }
 
-/// The seed vehicle's controller configuration: geometry and sensor layout, mass model with the
-/// given payload estimate, reference §1.3 section aerodynamics, sea-level air, and the seed
-/// gains and limits of every stage.
-pub fn seed_config<T: Real>(
+/// The seed vehicle's configuration for the [`FlightController`]
+/// ([`seed_config_with_capacity`]).
+pub fn seed_config<T: Real>(payload_kg: T) -> Result<FlightConfig<T>, ConfigError> {
+    seed_config_with_capacity(payload_kg)
+}
+
+/// The seed vehicle's controller configuration in a controller of capacities `NS` ≥ 24, `NN` ≥
+/// 25, `NM` ≥ 26 (smaller ones are refused: `ConfigError::Geometry` / `ConfigError::Mass`):
+/// geometry and sensor layout, mass model with the given payload estimate, reference §1.3
+/// section aerodynamics, sea-level air, and the seed gains and limits of every stage.
+pub fn seed_config_with_capacity<T: Real, const NS: usize, const NN: usize, const NM: usize>(
     payload_kg: T,
-) -> Result<ControllerConfig<T, STATION_COUNT, NODE_COUNT, MASS_COUNT>, ConfigError> {
+) -> Result<ControllerConfig<T, NS, NN, NM>, ConfigError> {
     let [i11, i22, i33] = SECTION_INERTIA_KG_M;
     Ok(ControllerConfig {
-        geometry: seed_geometry().map_err(ConfigError::Geometry)?,
-        mass: seed_mass_model(payload_kg).map_err(ConfigError::Mass)?,
+        geometry: seed_geometry_with_capacity().map_err(ConfigError::Geometry)?,
+        mass: seed_mass_model_with_capacity(payload_kg).map_err(ConfigError::Mass)?,
         payload_body: PAYLOAD_BODY,
         rotary_inertia: RotaryInertia::Include,
         engine_nodes: ENGINE_NODES,

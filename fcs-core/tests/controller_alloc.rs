@@ -4,7 +4,7 @@
 
 mod support;
 
-use fcs_core::vehicle::{self, SeedController};
+use fcs_core::vehicle::{self, FlightController};
 use hal::{MissionUpload, PathSpec, SensorFrame, TurnDirection};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -54,14 +54,16 @@ fn controller_steps_never_allocate() {
         let before = ALLOCATIONS.load(Ordering::SeqCst);
         let mut modes = [0usize; 4];
         if steps_f64 {
-            let mut c = SeedController::<f64>::init(vehicle::seed_config(45.35).unwrap(), &mission)
-                .unwrap();
+            let mut c =
+                FlightController::<f64>::init(vehicle::seed_config(45.35).unwrap(), &mission)
+                    .unwrap();
             for f in &frames {
                 modes[c.step(f).command.mode as usize] += 1;
             }
         } else {
-            let mut c = SeedController::<f32>::init(vehicle::seed_config(45.35).unwrap(), &mission)
-                .unwrap();
+            let mut c =
+                FlightController::<f32>::init(vehicle::seed_config(45.35).unwrap(), &mission)
+                    .unwrap();
             for f in &frames {
                 modes[c.step(f).command.mode as usize] += 1;
             }

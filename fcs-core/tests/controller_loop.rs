@@ -5,11 +5,19 @@
 // code).
 #![allow(clippy::disallowed_methods)]
 
+#[path = "support/mod.rs"]
+mod support;
+
+use fcs_core::controller::{ConfigError, Controller, ControllerConfig, StepOutput};
 use fcs_core::kinematics::{dcm_from_euler_312, quaternion_from_dcm};
+use fcs_core::mean_axis::{MassModel, PointMass};
 use fcs_core::model::{
     Controls, RigidAircraft, RigidBodyState, forces_and_moments, rigid_body_rates,
 };
-use fcs_core::vehicle::{self, STATION_COUNT, SeedController};
+use fcs_core::shape::{Extrapolation, GeometryError, HalfWing, WingGeometry};
+use fcs_core::vehicle::{
+    self, FlightConfig, FlightController, MASS_COUNT, NODE_COUNT, STATION_COUNT, SeedController,
+};
 use hal::messages::validity;
 use hal::{ActuatorCommand, ControllerMode, MissionUpload, PathSpec, SensorFrame, TurnDirection};
 use nalgebra::Vector3;
@@ -23,10 +31,12 @@ fn jitter(k: u64, j: usize) -> f64 {
 }
 
 /// Sensor frame of the rigid undeformed wing in `state` under the applied controls `u` (mean
-/// axes = root axes for this shape). The specific force is the cg's, (F − G)/m: the root sits
-/// near the cg of this shape and the rotation terms are tiny in these manoeuvres.
-fn sensor_frame(
-    ac: &RigidAircraft<f64, 24>,
+/// axes = root axes for this shape), with strain stations at `stations` (m). The specific force
+/// is the cg's, (F − G)/m: the root sits near the cg of this shape and the rotation terms are
+/// tiny in these manoeuvres.
+fn sensor_frame<const NSTRIP: usize>(
+    ac: &RigidAircraft<f64, NSTRIP>,
+    stations: &[f64],
     s: &RigidBodyState<f64>,
     u: &Controls<f64>,
     k: u64,
@@ -44,9 +54,9 @@ fn sensor_frame(
     f.seq = k as u32;
     f.time_ns = k * (DT_S * 1e9) as u64;
     f.valid = validity::ALL;
-    f.strain.station_count = STATION_COUNT as u32;
-    f.strain.station_valid = (1u32 << STATION_COUNT) - 1;
-    for (j, sj) in vehicle::station_arc_lengths::<f64>().iter().enumerate() {
+    f.strain.station_count = stations.len() as u32;
+    f.strain.station_valid = (1u32 << stations.len()) - 1;
+    for (j, sj) in stations.iter().enumerate() {
         f.strain.arc_length_m[j] = *sj as f32;
         f.strain.curvature_b_per_m[j] = [0.0, (1e-7 * jitter(k, j)) as f32, 0.0];
         f.strain.temperature_k[j] = 288.0;
@@ -82,8 +92,8 @@ fn controls_of(cmd: &ActuatorCommand) -> Controls<f64> {
     }
 }
 
-fn rk4(
-    ac: &RigidAircraft<f64, 24>,
+fn rk4<const NSTRIP: usize>(
+    ac: &RigidAircraft<f64, NSTRIP>,
     s: &RigidBodyState<f64>,
     u: &Controls<f64>,
     h: f64,
@@ -109,9 +119,15 @@ fn rk4(
     n
 }
 
-struct Loop {
-    ctl: SeedController<f64>,
-    plant: RigidAircraft<f64, 24>,
+/// The controller at capacities `NS`, `NN`, `NM`, `NSTRIP` flying its own onboard model.
+struct Loop<
+    const NS: usize = { vehicle::MAX_STATIONS },
+    const NN: usize = { vehicle::MAX_NODES },
+    const NM: usize = { vehicle::MAX_MASS_BODIES },
+    const NSTRIP: usize = { vehicle::MAX_STRIPS },
+> {
+    ctl: Controller<f64, NS, NN, NM, NSTRIP>,
+    plant: RigidAircraft<f64, NSTRIP>,
     state: RigidBodyState<f64>,
     /// Controls applied over the current interval (the last command; the trim at the start).
     applied: Controls<f64>,
@@ -119,12 +135,27 @@ struct Loop {
 }
 
 impl Loop {
-    /// Trimmed level flight along +Y at the origin; `mission` with its altitude given relative
-    /// to the initial cg altitude.
-    fn new(payload_kg: f64, mut mission: MissionUpload, climb_m: f64) -> Self {
-        mission.payload_mass_kg = payload_kg as f32;
+    /// The seed vehicle in the flight controller, in trimmed level flight along +Y at the
+    /// origin; `mission` with its altitude given relative to the initial cg altitude.
+    fn new(payload_kg: f64, mission: MissionUpload, climb_m: f64) -> Self {
         let cfg = vehicle::seed_config::<f64>(payload_kg).unwrap();
-        let ctl = SeedController::<f64>::init(cfg, &mission).unwrap();
+        Self::with_config(cfg, payload_kg, mission, climb_m)
+    }
+}
+
+impl<const NS: usize, const NN: usize, const NM: usize, const NSTRIP: usize>
+    Loop<NS, NN, NM, NSTRIP>
+{
+    /// The vehicle of `cfg` in trimmed level flight along +Y at the origin; `mission` with its
+    /// altitude given relative to the initial cg altitude.
+    fn with_config(
+        cfg: ControllerConfig<f64, NS, NN, NM>,
+        payload_kg: f64,
+        mut mission: MissionUpload,
+        climb_m: f64,
+    ) -> Self {
+        mission.payload_mass_kg = payload_kg as f32;
+        let ctl = Controller::init(cfg, &mission).unwrap();
         let plant = *ctl.aircraft();
         let trim = *ctl.last_ndi();
         let mut state = RigidBodyState {
@@ -154,10 +185,25 @@ impl Loop {
         l
     }
 
+    /// The frame the plant's sensors give now.
+    fn frame(&self) -> SensorFrame {
+        let stations = self.ctl.estimator().shape.geometry.stations();
+        sensor_frame(&self.plant, stations, &self.state, &self.applied, self.k)
+    }
+
     fn step(&mut self) -> (ActuatorCommand, hal::Telemetry) {
-        let frame = sensor_frame(&self.plant, &self.state, &self.applied, self.k);
+        self.step_with(|_, _| {})
+    }
+
+    /// One closed-loop step; `also` sees the frame and the controller's answer.
+    fn step_with(
+        &mut self,
+        mut also: impl FnMut(&SensorFrame, &StepOutput),
+    ) -> (ActuatorCommand, hal::Telemetry) {
+        let frame = self.frame();
         let out = self.ctl.step(&frame);
         assert_eq!(out.command.answers_seq, frame.seq);
+        also(&frame, &out);
         self.applied = controls_of(&out.command);
         self.state = rk4(&self.plant, &self.state, &self.applied, DT_S);
         self.k += 1;
@@ -266,7 +312,7 @@ fn a_local_gnss_origin_changes_nothing_but_round_off() {
     let mut cfg = vehicle::seed_config::<f64>(vehicle::PAYLOAD_LIGHT_KG).unwrap();
     cfg.gnss_origin_i_m = [3000.0, -2000.0, 50.0];
     let m = *a.ctl.mission();
-    b.ctl = SeedController::<f64>::init(cfg, &m).unwrap();
+    b.ctl = FlightController::<f64>::init(cfg, &m).unwrap();
     let mut worst: f64 = 0.0;
     for _ in 0..2000 {
         let (ca, _) = a.step();
@@ -285,4 +331,177 @@ fn a_local_gnss_origin_changes_nothing_but_round_off() {
         dr.abs() < 50.0,
         "the shifted-origin controller flies the commanded circle: {dr}"
     );
+}
+
+/// Bit equality of two step outputs: float `Debug` prints the shortest string that reads back
+/// to the same value, so equal strings mean equal bits (every field is finite by contract).
+fn assert_same_bits(a: &StepOutput, b: &StepOutput, step: usize) {
+    assert_eq!(a, b, "step {step}");
+    assert_eq!(format!("{a:?}"), format!("{b:?}"), "step {step}");
+}
+
+#[test]
+fn flight_capacities_fly_the_seed_vehicle_bit_for_bit_like_exact_capacities() {
+    // Closed loop (f64): a climbing turn through Standby, re-trim and Normal, the flight
+    // controller (48/49/64/48) flying and the exact-size one (24/25/26/24) fed the same frames.
+    let mission = MissionUpload {
+        path: PathSpec::circle([3048.0, 0.0], 3048.0, TurnDirection::Clockwise),
+        ..MissionUpload::default()
+    };
+    let payload = vehicle::PAYLOAD_HEAVY_KG;
+    let mut l = Loop::new(payload, mission, 5.0);
+    let cfg =
+        vehicle::seed_config_with_capacity::<f64, STATION_COUNT, NODE_COUNT, MASS_COUNT>(payload)
+            .unwrap();
+    let mut exact = SeedController::<f64>::init(cfg, l.ctl.mission()).unwrap();
+    assert_eq!(
+        format!("{:?}", exact.last_ndi()),
+        format!("{:?}", l.ctl.last_ndi())
+    );
+    let mut normal = 0;
+    for k in 0..400 {
+        let (cmd, _) = l.step_with(|frame, out| assert_same_bits(out, &exact.step(frame), k));
+        normal += usize::from(cmd.mode == ControllerMode::Normal);
+    }
+    assert!(normal > 300, "{normal} Normal steps");
+
+    // Open loop (f32, the flight precision): the bench's level-flight frames.
+    let mission = MissionUpload {
+        path: PathSpec::circle([3048.0, 0.0], 3048.0, TurnDirection::Clockwise),
+        ..MissionUpload::default()
+    };
+    let big = vehicle::seed_config::<f32>(45.35).unwrap();
+    let small =
+        vehicle::seed_config_with_capacity::<f32, STATION_COUNT, NODE_COUNT, MASS_COUNT>(45.35)
+            .unwrap();
+    let mut a = FlightController::<f32>::init(big, &mission).unwrap();
+    let mut b = SeedController::<f32>::init(small, &mission).unwrap();
+    for k in 0..300 {
+        let frame = support::level_flight_frame(k);
+        assert_same_bits(&a.step(&frame), &b.step(&frame), k as usize);
+    }
+    assert_eq!(a.mode(), ControllerMode::Normal);
+}
+
+/// A uniform wing like the seed's (same span, kinks, section, engines) cut into `elements`
+/// elements (a multiple of 6, so kinks and engines fall on nodes), with a strain station at
+/// every `station_every`-th element midpoint, in the flight controller.
+fn uniform_wing_config(
+    elements: usize,
+    station_every: usize,
+    payload_kg: f64,
+) -> Result<FlightConfig<f64>, ConfigError> {
+    let half_span = vehicle::HALF_SPAN_M;
+    let h = 2.0 * half_span / elements as f64;
+    let nodes: Vec<f64> = (0..=elements).map(|i| -half_span + h * i as f64).collect();
+    let stations: Vec<f64> = (0..elements)
+        .step_by(station_every)
+        .map(|i| -half_span + h * (i as f64 + 0.5))
+        .collect();
+    let half = HalfWing::straight_with_kinks(
+        half_span,
+        &[(vehicle::KINK_ABS_ARC_LENGTH_M, vehicle::DIHEDRAL_RAD)],
+    );
+    let geometry = WingGeometry::new(
+        half,
+        half,
+        &nodes,
+        &stations,
+        Extrapolation::TaperToTip,
+        4,
+        0.1,
+    )
+    .map_err(ConfigError::Geometry)?;
+    let mut mass = MassModel::default();
+    mass.add_beam(
+        &nodes,
+        vehicle::MASS_PER_LENGTH_KG_M,
+        vehicle::SECTION_INERTIA_KG_M,
+    )
+    .map_err(ConfigError::Mass)?;
+    let centre = elements / 2;
+    let payload_body = mass
+        .push(PointMass {
+            node: centre,
+            mass_kg: payload_kg,
+            ..PointMass::default()
+        })
+        .map_err(ConfigError::Mass)?;
+    let (e1, e2) = (elements / 6, elements / 3);
+    let mut cfg = vehicle::seed_config::<f64>(payload_kg)?;
+    cfg.geometry = geometry;
+    cfg.mass = mass;
+    cfg.payload_body = payload_body;
+    cfg.engine_nodes = [centre - e2, centre - e1, centre, centre + e1, centre + e2];
+    Ok(cfg)
+}
+
+#[test]
+fn wings_of_other_discretisations_fly_a_level_trim() {
+    // 12 elements with a station at each midpoint, and 48 elements (the strip capacity) with a
+    // station at every other midpoint: both trim, reach Normal and hold altitude.
+    for (elements, every) in [(12, 1), (48, 2)] {
+        let cfg = uniform_wing_config(elements, every, vehicle::PAYLOAD_LIGHT_KG).unwrap();
+        let mut l: Loop = Loop::with_config(cfg, vehicle::PAYLOAD_LIGHT_KG, line_mission(), 0.0);
+        assert_eq!(l.ctl.aircraft().strip_count, elements);
+        let h0 = l.state.position_i_m.z;
+        let mut normal = 0;
+        for _ in 0..300 {
+            let (cmd, tel) = l.step();
+            assert!(
+                cmd.thrust_n.iter().all(|t| t.is_finite())
+                    && cmd.flap_left_rad.is_finite()
+                    && cmd.flap_right_rad.is_finite(),
+                "{elements} elements: {cmd:?}"
+            );
+            if cmd.mode == ControllerMode::Normal {
+                normal += 1;
+                assert!(tel.newton_iterations <= 2, "{elements} elements: {tel:?}");
+            }
+        }
+        assert!(normal >= 240, "{elements} elements: {normal} Normal steps");
+        assert_eq!(l.ctl.mode(), ControllerMode::Normal);
+        let dh = l.state.position_i_m.z - h0;
+        assert!(
+            dh.abs() < 1e-2,
+            "{elements} elements: altitude drifted {dh} m"
+        );
+    }
+}
+
+#[test]
+fn counts_beyond_the_capacities_or_the_frame_are_refused() {
+    let mission = line_mission();
+    // 54 elements: 55 nodes exceed the node capacity (49).
+    assert_eq!(
+        uniform_wing_config(54, 2, 45.35).unwrap_err(),
+        ConfigError::Geometry(GeometryError::BadSize)
+    );
+    // 48 stations fit the controller but not a sensor frame (32).
+    let cfg = uniform_wing_config(48, 1, 45.35).unwrap();
+    assert_eq!(
+        FlightController::init(cfg, &mission).unwrap_err(),
+        ConfigError::Geometry(GeometryError::StationsExceedFrame)
+    );
+    // Counts forced past the capacities, and more strips than the strip capacity.
+    let mut cfg = uniform_wing_config(48, 2, 45.35).unwrap();
+    cfg.geometry.node_count = vehicle::MAX_NODES + 1;
+    assert_eq!(
+        FlightController::init(cfg, &mission).unwrap_err(),
+        ConfigError::Geometry(GeometryError::BadSize)
+    );
+    let cfg = uniform_wing_config(48, 2, 45.35).unwrap();
+    assert_eq!(
+        Controller::<f64, 48, 49, 64, 47>::init(cfg, &mission).unwrap_err(),
+        ConfigError::StripCount
+    );
+    // The seed vehicle does not fit smaller capacities.
+    assert!(matches!(
+        vehicle::seed_config_with_capacity::<f64, 23, 25, 26>(45.35),
+        Err(ConfigError::Geometry(GeometryError::BadSize))
+    ));
+    assert!(matches!(
+        vehicle::seed_config_with_capacity::<f64, 24, 25, 25>(45.35),
+        Err(ConfigError::Mass(_))
+    ));
 }

@@ -4,7 +4,7 @@
 
 mod support;
 
-use fcs_core::vehicle::{self, SeedController};
+use fcs_core::vehicle::{self, FlightController};
 use hal::{ActuatorCommand, ControllerMode, MissionUpload, PathSpec, SensorFrame, TurnDirection};
 use proptest::prelude::*;
 use std::sync::OnceLock;
@@ -14,15 +14,15 @@ const THRUST_MAX_N: f32 = 200.0;
 const FLAP_LIMIT_RAD: f32 = 0.35;
 
 /// A controller flying a circle in Normal mode after 80 clean frames (built once, cloned per case).
-fn flying() -> &'static (SeedController<f32>, u64) {
-    static C: OnceLock<(SeedController<f32>, u64)> = OnceLock::new();
+fn flying() -> &'static (FlightController<f32>, u64) {
+    static C: OnceLock<(FlightController<f32>, u64)> = OnceLock::new();
     C.get_or_init(|| {
         let mission = MissionUpload {
             path: PathSpec::circle([3048.0, 0.0], 3048.0, TurnDirection::Clockwise),
             ..MissionUpload::default()
         };
         let cfg = vehicle::seed_config::<f32>(45.35).unwrap();
-        let mut c = SeedController::<f32>::init(cfg, &mission).unwrap();
+        let mut c = FlightController::<f32>::init(cfg, &mission).unwrap();
         let mut k = 0;
         while k < 80 {
             c.step(&clean_frame(k));

@@ -2,7 +2,7 @@
 //! the flight software. One trait, three implementations, so in-process, lockstep and realtime
 //! share the same loop body:
 //!
-//! * [`InprocessLink`]: `SeedController::step` called directly (no IPC);
+//! * [`InprocessLink`]: `FlightController::step` called directly (no IPC);
 //! * [`LockstepLink`]: publish the frame over iceoryx2, write the previous step's rows
 //!   ([`ControllerLink::exchange_overlapped`]), sleep until the command answering it (and its
 //!   telemetry, sent just before it) arrives; waits are bounded only by a wall-clock deadlock guard and the
@@ -16,7 +16,7 @@
 
 use crate::faults::PlantFaults;
 use fcs_core::Real;
-use fcs_core::vehicle::SeedController;
+use fcs_core::vehicle::FlightController;
 use hal::transport::{
     ChannelPublisher, ChannelQos, ChannelSubscriber, PlantEndpoint, TransportError, ZeroCopySend,
     services, telemetry_seq,
@@ -139,12 +139,12 @@ pub trait ControllerLink {
 
 /// The flight controller called directly in the loop's process.
 pub struct InprocessLink<T: Real> {
-    controller: SeedController<T>,
+    controller: FlightController<T>,
 }
 
 impl<T: Real> InprocessLink<T> {
     /// Wrap an initialised controller.
-    pub fn new(controller: SeedController<T>) -> Self {
+    pub fn new(controller: FlightController<T>) -> Self {
         Self { controller }
     }
 }

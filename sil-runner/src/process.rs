@@ -12,7 +12,7 @@
 //! * Plant ([`plant_main`]): the plant behind `PlantEndpoint`; runs THE loop body
 //!   ([`crate::run::fly`]) and writes the CSVs, `summary.json` and plots itself, so the logs
 //!   survive a flight-software crash; publishes ground truth on its own service.
-//! * Flight software ([`fcs_main`]): `SeedController` behind `FcsEndpoint`; waits for the
+//! * Flight software ([`fcs_main`]): `FlightController` behind `FcsEndpoint`; waits for the
 //!   mission, answers each sensor frame (lockstep: telemetry, then command; realtime: command,
 //!   then telemetry), writes `fcs_stats.json` on exit. Frames whose seq is not newer than the last stepped one are counted and skipped.
 

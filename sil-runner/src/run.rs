@@ -26,7 +26,7 @@ use crate::recorder::{Recorder, TruthExtra};
 use crate::scenario::{Mode, PathType, Scenario, Structure};
 use crate::standin::{SensorNoise, StandinPlant};
 use fcs_core::Real;
-use fcs_core::vehicle::{self, SeedController};
+use fcs_core::vehicle::{self, FlightController};
 use hal::messages::command_flags;
 use hal::{MissionUpload, Telemetry};
 use serde::{Deserialize, Serialize};
@@ -444,13 +444,13 @@ fn run_inprocess<T: Real>(
 pub fn init_controller<T: Real>(
     scenario: &Scenario,
     mission: &MissionUpload,
-) -> Result<SeedController<T>, RunError> {
+) -> Result<FlightController<T>, RunError> {
     let mut cfg = vehicle::seed_config::<T>(T::cast_f64(scenario.payload_kg))
         .map_err(|e| RunError::Setup(format!("seed config: {e:?}")))?;
     if let Some(tau_s) = scenario.controller.mass_estimation_time_constant_s {
         cfg.mass_estimator.time_constant_s = T::cast_f64(tau_s);
     }
-    SeedController::<T>::init(cfg, mission)
+    FlightController::<T>::init(cfg, mission)
         .map_err(|e| RunError::Setup(format!("controller init: {e:?}")))
 }
 

@@ -3,7 +3,7 @@
 //! This is NOT the aeroelastic plant (`sil-plant`: geometrically exact beam plus unsteady
 //! aerodynamics in free flight). It is the flight controller's own onboard model of the
 //! undeformed seed wing ([`fcs_core::model::RigidAircraft`] as built by
-//! [`fcs_core::vehicle::SeedController::init`]): quasi-steady strip aerodynamics, five thrusts,
+//! [`fcs_core::vehicle::FlightController::init`]): quasi-steady strip aerodynamics, five thrusts,
 //! gravity, rigid 6-DOF equations (paper Eqs. 14, 15, 18 for a rigid shape). It exists so the
 //! SIL harness can be built and exercised before the flexible plant is ready (tracker issue 6).
 //! Results flown against it show how the controller drives a rigid aircraft that matches its own
@@ -32,7 +32,7 @@ use fcs_core::model::{
     Controls, ENGINE_COUNT, Loads, RigidAircraft, RigidBodyState, accelerations, forces_and_moments,
 };
 use fcs_core::ndi::{TrimSolution, trim_level_flight};
-use fcs_core::vehicle::{self, STATION_COUNT, STRIP_COUNT, SeedController};
+use fcs_core::vehicle::{self, FlightController, STATION_COUNT};
 use hal::messages::validity;
 use hal::{ActuatorCommand, MissionUpload, SensorFrame};
 use nalgebra::{Matrix3, Vector3};
@@ -43,7 +43,7 @@ use rand_chacha::rand_core::{Rng, SeedableRng};
 pub const PLANT_NAME: &str = "standin-rigid-quasi-steady";
 
 /// The stand-in's model: the seed wing's onboard rigid description (f64).
-pub type SeedAircraft = RigidAircraft<f64, STRIP_COUNT>;
+pub type SeedAircraft = RigidAircraft<f64, { vehicle::MAX_STRIPS }>;
 
 /// Amplitude of the deterministic sensor jitter (rad/s on the gyros, 1/m on the curvatures).
 pub const JITTER_AMPLITUDE: f64 = 1e-7;
@@ -90,7 +90,7 @@ pub struct SensorNoise {
 }
 
 /// The onboard rigid model of the undeformed seed wing carrying `payload_kg` at the centre:
-/// exactly what [`SeedController::init`] builds for its trim (so plant and controller agree).
+/// exactly what [`FlightController::init`] builds for its trim (so plant and controller agree).
 pub fn seed_model(payload_kg: f64) -> Result<SeedAircraft, StandinError> {
     let cfg = vehicle::seed_config::<f64>(payload_kg)
         .map_err(|e| StandinError::Model(format!("{e:?}")))?;
@@ -98,7 +98,7 @@ pub fn seed_model(payload_kg: f64) -> Result<SeedAircraft, StandinError> {
         payload_mass_kg: payload_kg as f32,
         ..MissionUpload::default()
     };
-    let ctl = SeedController::<f64>::init(cfg, &mission)
+    let ctl = FlightController::<f64>::init(cfg, &mission)
         .map_err(|e| StandinError::Model(format!("payload {payload_kg} kg: {e:?}")))?;
     Ok(*ctl.aircraft())
 }
@@ -523,7 +523,7 @@ pub fn with_payload(
     out.cg_r_m = cg1;
     out.inertia_cg_ma_kg_m2 = c * i1_r * c.transpose();
     let d_ma = c * (cg1 - cg0);
-    for st in out.strips.iter_mut() {
+    for st in out.strips.iter_mut().take(out.strip_count) {
         st.position_ma_m -= d_ma;
     }
     for e in out.engines.iter_mut() {

@@ -8,16 +8,15 @@
 //! law. Both halves are asserted, so the test fails if the instability comes back or if the
 //! filter stops being what removes it.
 
-use fcs_core::controller::ControllerConfig;
-use fcs_core::vehicle::{MASS_COUNT, NODE_COUNT, STATION_COUNT, SeedController, seed_config};
+use fcs_core::vehicle::{FlightConfig, FlightController, seed_config};
 use hal::ActuatorCommand;
 use sil_runner::aeroelastic::FlexiblePlant;
 use sil_runner::plant::Plant;
 use sil_runner::scenario::Scenario;
 use std::path::Path;
 
-/// The seed controller's configuration type (f64).
-type SeedConfig = ControllerConfig<f64, STATION_COUNT, NODE_COUNT, MASS_COUNT>;
+/// The flight controller's configuration type (f64).
+type SeedConfig = FlightConfig<f64>;
 
 struct Flight {
     /// max |ΔT| (N) over 40..60 s.
@@ -30,7 +29,7 @@ struct Flight {
 
 /// The shipped `scenario` with its controller (rate-filter time constant `tau_s`) and the
 /// flexible plant trimmed for it, 4 plant steps per control period.
-fn setup(scenario: &str, tau_s: f64) -> (Scenario, SeedController<f64>, FlexiblePlant) {
+fn setup(scenario: &str, tau_s: f64) -> (Scenario, FlightController<f64>, FlexiblePlant) {
     setup_with(scenario, |cfg| cfg.rate_filter_time_constant_s = tau_s)
 }
 
@@ -38,12 +37,12 @@ fn setup(scenario: &str, tau_s: f64) -> (Scenario, SeedController<f64>, Flexible
 fn setup_with(
     scenario: &str,
     edit: impl FnOnce(&mut SeedConfig),
-) -> (Scenario, SeedController<f64>, FlexiblePlant) {
+) -> (Scenario, FlightController<f64>, FlexiblePlant) {
     std::env::set_current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("..")).unwrap();
     let s = Scenario::load(Path::new(scenario)).unwrap();
     let mut cfg = seed_config::<f64>(s.payload_kg).unwrap();
     edit(&mut cfg);
-    let ctl = SeedController::<f64>::init(cfg, &s.mission_upload(1)).unwrap();
+    let ctl = FlightController::<f64>::init(cfg, &s.mission_upload(1)).unwrap();
     let period_ns = (1e9 / s.control_rate_hz).round() as u64;
     let plant = FlexiblePlant::trimmed(
         Path::new(&s.vehicle),

@@ -98,7 +98,7 @@ fn cast3<T: Real>(v: &Vector3<f64>) -> Vector3<T> {
 
 /// The controller's shape reconstruction from the curvatures (seed geometry, precision T).
 fn reconstruct<T: Real>(kappa: &[Vector3<f64>; NS]) -> NodeShape<T, NN> {
-    let mut se = ShapeEstimator::new(fv::seed_geometry::<T>().unwrap());
+    let mut se = ShapeEstimator::new(fv::seed_geometry_with_capacity::<T, NS, NN>().unwrap());
     let k: [Vector3<T>; NS] = core::array::from_fn(|j| cast3(&kappa[j]));
     se.update(&k, &[true; NS], T::cast_f64(0.05));
     se.shape
@@ -109,7 +109,10 @@ fn onboard<T: Real>(
     shape: &NodeShape<T, NN>,
     root: &RootMotion<f64>,
 ) -> (RigidAircraft<T, NSTRIP>, MeanAxisOutputs<T>) {
-    let cfg = fv::seed_config::<T>(T::cast_f64(fv::PAYLOAD_LIGHT_KG)).unwrap();
+    let cfg = fv::seed_config_with_capacity::<T, NS, NN, { fv::MASS_COUNT }>(T::cast_f64(
+        fv::PAYLOAD_LIGHT_KG,
+    ))
+    .unwrap();
     let undeformed = ShapeEstimator::new(cfg.geometry).undeformed;
     let mut ma = MeanAxisEstimator::new(cfg.mass, &undeformed, RotaryInertia::Include).unwrap();
     let root_t = RootMotion {

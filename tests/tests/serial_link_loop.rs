@@ -2,7 +2,7 @@
 //! over the serial wire codec (`hal::serial`), as a flight computer would be on its UART, gives
 //! bit-identical commands to calling it directly — the codec and the link lose nothing.
 
-use fcs_core::vehicle::{self, STATION_COUNT, SeedController};
+use fcs_core::vehicle::{self, FlightController, STATION_COUNT};
 use hal::messages::validity;
 use hal::serial::{ByteStream, SerialLink};
 use hal::traits::{ActuatorSink, GroundLink, MonotonicClock, SensorSource};
@@ -86,9 +86,9 @@ fn controller_over_the_serial_link_matches_direct_calls_bit_for_bit() {
     );
 
     let cfg = vehicle::seed_config::<f32>(45.35).unwrap();
-    let mut direct = SeedController::<f32>::init(cfg, &mission).unwrap();
+    let mut direct = FlightController::<f32>::init(cfg, &mission).unwrap();
     // The flight computer starts with a default mission and receives the real one on the link.
-    let mut remote = SeedController::<f32>::init(cfg, &MissionUpload::default()).unwrap();
+    let mut remote = FlightController::<f32>::init(cfg, &MissionUpload::default()).unwrap();
     ground.send(&mission).unwrap();
     let uploaded = flight.try_recv_mission().unwrap().expect("mission arrives");
     remote.upload_mission(&uploaded).unwrap();

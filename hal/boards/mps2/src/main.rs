@@ -17,7 +17,7 @@ mod vectors;
 
 use cortex_m_rt::entry;
 use fcs_core::executive::{Executive, Serviced};
-use fcs_core::vehicle::SeedController;
+use fcs_core::vehicle::FlightController;
 use hal::serial::SerialLink;
 
 #[entry]
@@ -38,7 +38,7 @@ fn main() -> ! {
     unsafe { cortex_m::peripheral::NVIC::unmask(uart::Uart0Rx) };
     let mut link = SerialLink::new(uart, clock::SysTickClock::new());
     // The controller (about 20 KB) lives in static storage, not on the stack.
-    let Some(slot) = cortex_m::singleton!(CONTROLLER: Option<SeedController<f32>> = None) else {
+    let Some(slot) = cortex_m::singleton!(CONTROLLER: Option<FlightController<f32>> = None) else {
         halt()
     };
     let mut executive = Executive::new(slot, counter, probe);
