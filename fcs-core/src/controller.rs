@@ -449,14 +449,11 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
                 if !g.status.has_reference_point() {
                     extra_flags |= command_flags::NO_REFERENCE_POINT;
                 }
-                if !g.status.is_error()
-                    && let Ok(ac) = self.onboard_model(&self.estimator.shape.shape)
-                {
+                if !g.status.is_error() && self.rebuild_onboard_model().is_ok() {
                     if inverted_before && report.channel_healthy(Channel::ImuAccel) {
-                        self.estimate_mass(&ac, frame, dt_s);
+                        self.estimate_mass(frame, dt_s);
                     }
                     let out = &self.estimator.mean_axis.out;
-                    self.aircraft = ac;
                     let mut inputs = NdiInputs::from_estimates(out, &g);
                     inputs.omega_ma_rad_s = omega_filtered_ma;
                     let n = self.ndi.update_with_dt(&self.aircraft, &inputs, dt_s);
@@ -485,14 +482,16 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
     }
 
     /// Mass estimation ([`crate::mass`]) over the interval just flown. The sample balances the
-    /// onboard model's non-gravitational loads (strips and thrusts of `ac` at the estimated
+    /// onboard model's non-gravitational loads (strips and thrusts of the model just built from
+    /// this frame's shape, at the estimated
     /// motion, under the last inversion's controls) against the root IMU's specific force. The
     /// payload share of the filtered mass goes into the onboard mass model, and the mean-axis
     /// outputs use it from the next estimator update on.
-    fn estimate_mass(&mut self, ac: &RigidAircraft<T, NSTRIP>, frame: &SensorFrame, dt_s: T) {
+    fn estimate_mass(&mut self, frame: &SensorFrame, dt_s: T) {
         if !self.mass_estimator.config.is_on() {
             return;
         }
+        let ac = &self.aircraft;
         let out = &self.estimator.mean_axis.out;
         let e = &out.euler_ma;
         let motion = Motion {
@@ -523,6 +522,20 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
         {
             self.payload_in_model_kg = payload_kg;
         }
+    }
+
+    /// Rebuild the onboard rigid model (paper §III.C.2) in place from the current shape and
+    /// mean-axis outputs; an error leaves the previous model.
+    fn rebuild_onboard_model(&mut self) -> Result<(), ModelError> {
+        self.aircraft.set_from_node_shape(
+            &self.estimator.shape.shape,
+            self.config.geometry.nodes(),
+            &self.config.engine_nodes,
+            &self.config.section,
+            &self.estimator.mean_axis.out,
+            self.config.air_density_kg_m3,
+            self.config.gravity_m_s2,
+        )
     }
 
     /// The onboard rigid model (paper §III.C.2) of `shape` with the current mean-axis outputs.

@@ -829,6 +829,48 @@ impl<T: Real, const NS: usize> RigidAircraft<T, NS> {
         air_density_kg_m3: T,
         gravity_m_s2: T,
     ) -> Result<Self, ModelError> {
+        let mut ac = Self::blank();
+        ac.set_from_root_frame_with_mass(
+            strips,
+            section,
+            engines,
+            mass,
+            c_ma_r,
+            air_density_kg_m3,
+            gravity_m_s2,
+        )?;
+        Ok(ac)
+    }
+
+    /// All zeros, no strip: storage to build into.
+    fn blank() -> Self {
+        Self {
+            strip_count: 0,
+            strips: [Strip::default(); NS],
+            engines: [Engine::default(); ENGINE_COUNT],
+            mass_kg: T::zero(),
+            inertia_cg_ma_kg_m2: Matrix3::zeros(),
+            inertia_rate_ma_kg_m2_s: Matrix3::zeros(),
+            air_density_kg_m3: T::zero(),
+            gravity_m_s2: T::zero(),
+            cg_r_m: Vector3::zeros(),
+            c_ma_r: Matrix3::identity(),
+        }
+    }
+
+    /// [`Self::from_root_frame_with_mass`] into `self`, which an error leaves unchanged (the
+    /// controller rebuilds its model every step: building in place saves copying it).
+    #[allow(clippy::too_many_arguments)]
+    fn set_from_root_frame_with_mass(
+        &mut self,
+        strips: &[StripGeometry<T>],
+        section: &SectionProperties<T>,
+        engines: &[EngineGeometry<T>; ENGINE_COUNT],
+        mass: &MassProperties<T>,
+        c_ma_r: &Matrix3<T>,
+        air_density_kg_m3: T,
+        gravity_m_s2: T,
+    ) -> Result<(), ModelError> {
         if strips.is_empty() || strips.len() > NS.min(MAX_STRIPS) {
             return Err(ModelError::BadStripCount);
         }
@@ -869,8 +911,7 @@ impl<T: Real, const NS: usize> RigidAircraft<T, NS> {
         }
         let cg_r = mass.cg_r_m;
         let c_r_ma = c_ma_r.transpose();
-        let mut out_strips = [Strip::default(); NS];
-        for (o, s) in out_strips.iter_mut().zip(strips.iter()) {
+        for (o, s) in self.strips.iter_mut().zip(strips.iter()) {
             *o = Strip {
                 position_ma_m: c_ma_r * (s.position_r_m - cg_r),
                 c_b_ma: s.c_b_r * c_r_ma,
@@ -881,25 +922,22 @@ impl<T: Real, const NS: usize> RigidAircraft<T, NS> {
                 flap: FlapSection::from_arc_length(s.arc_length_m),
             };
         }
-        let mut out_engines = [Engine::default(); ENGINE_COUNT];
-        for (o, e) in out_engines.iter_mut().zip(engines.iter()) {
+        // Strips past the count keep whatever they held: they are ignored.
+        for (o, e) in self.engines.iter_mut().zip(engines.iter()) {
             *o = Engine {
                 position_ma_m: c_ma_r * (e.position_r_m - cg_r),
                 thrust_axis_ma: c_ma_r * crate::real::fnormalize(&e.thrust_axis_r),
             };
         }
-        Ok(Self {
-            strip_count: strips.len(),
-            strips: out_strips,
-            engines: out_engines,
-            mass_kg: mass.mass_kg,
-            inertia_cg_ma_kg_m2: inertia,
-            inertia_rate_ma_kg_m2_s: mass.inertia_rate_ma_kg_m2_s,
-            air_density_kg_m3,
-            gravity_m_s2,
-            cg_r_m: cg_r,
-            c_ma_r: *c_ma_r,
-        })
+        self.strip_count = strips.len();
+        self.mass_kg = mass.mass_kg;
+        self.inertia_cg_ma_kg_m2 = inertia;
+        self.inertia_rate_ma_kg_m2_s = mass.inertia_rate_ma_kg_m2_s;
+        self.air_density_kg_m3 = air_density_kg_m3;
+        self.gravity_m_s2 = gravity_m_s2;
+        self.cg_r_m = cg_r;
+        self.c_ma_r = *c_ma_r;
+        Ok(())
     }
 
     /// Glue to the estimators: build from a shape reconstruction (`shape::NodeShape`, node
@@ -920,6 +958,32 @@ impl<T: Real, const NS: usize> RigidAircraft<T, NS> {
         air_density_kg_m3: T,
         gravity_m_s2: T,
     ) -> Result<Self, ModelError> {
+        let mut ac = Self::blank();
+        ac.set_from_node_shape(
+            shape,
+            node_arc_length_m,
+            engine_nodes,
+            section,
+            mean_axis,
+            air_density_kg_m3,
+            gravity_m_s2,
+        )?;
+        Ok(ac)
+    }
+
+    /// [`Self::from_node_shape`] into `self`, which an error leaves unchanged (cheaper than a
+    /// new model every control step: the model is the largest structure the step builds).
+    #[allow(clippy::too_many_arguments)]
+    pub fn set_from_node_shape<const NN: usize>(
+        &mut self,
+        shape: &crate::shape::NodeShape<T, NN>,
+        node_arc_length_m: &[T],
+        engine_nodes: &[usize; ENGINE_COUNT],
+        section: &SectionProperties<T>,
+        mean_axis: &crate::mean_axis::MeanAxisOutputs<T>,
+        air_density_kg_m3: T,
+        gravity_m_s2: T,
+    ) -> Result<(), ModelError> {
         let (positions, frames) = (shape.positions(), shape.frames());
         let n_strips = node_arc_length_m.len().saturating_sub(1);
         if positions.len() != node_arc_length_m.len() || n_strips == 0 || n_strips > NS {
@@ -946,7 +1010,7 @@ impl<T: Real, const NS: usize> RigidAircraft<T, NS> {
             inertia_cg_ma_kg_m2: mean_axis.inertia_cg_ma_kg_m2,
             inertia_rate_ma_kg_m2_s: mean_axis.inertia_cg_dot_ma_kg_m2_s,
         };
-        Self::from_root_frame_with_mass(
+        self.set_from_root_frame_with_mass(
             strips,
             section,
             &engines,
