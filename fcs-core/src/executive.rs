@@ -71,7 +71,7 @@ pub struct Executive<'c, K: TickCounter, P: StackProbe> {
 
 impl<'c, K: TickCounter, P: StackProbe> Executive<'c, K, P> {
     /// An executive that builds the controller in `controller` (static storage on a board, so
-    /// the 20-KB controller never lives on the stack) when the first mission arrives.
+    /// the controller, 39 KB in f32, never lives on the stack) when the first mission arrives.
     pub fn new(controller: &'c mut Option<FlightController<f32>>, counter: K, probe: P) -> Self {
         *controller = None;
         let report = BoardReport {

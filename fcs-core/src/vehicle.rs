@@ -258,6 +258,13 @@ mod tests {
     }
 
     #[test]
+    fn the_f32_flight_controller_leaves_room_in_64_kib_of_ram() {
+        // Static storage on the flight part (docs/porting.md); 39 408 B on a 64-bit host.
+        let bytes = core::mem::size_of::<FlightController<f32>>();
+        assert!(bytes <= 40 * 1024, "{bytes} B");
+    }
+
+    #[test]
     fn geometry_is_accepted_in_both_precisions() {
         assert!(seed_geometry::<f64>().is_ok());
         assert!(seed_geometry::<f32>().is_ok());
