@@ -30,7 +30,7 @@ use crate::model::{
     ENGINE_COUNT, ModelError, Motion, RigidAircraft, SectionProperties, forces_and_moments,
 };
 use crate::ndi::{NdiConfig, NdiController, NdiFlags, NdiInputs, NdiMemory, NdiOutput};
-use crate::shape::{GeometryError, NodeShape, ShapeEstimator, WingGeometry, stations_from_hal};
+use crate::shape::{GeometryError, ShapeEstimator, WingGeometry, stations_from_hal};
 use hal::messages::command_flags;
 use hal::{ActuatorCommand, ControllerMode, MAX_WAYPOINTS, MissionUpload, SensorFrame, Telemetry};
 use nalgebra::Vector3;
@@ -287,8 +287,7 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
             &[Vector3::zeros(); NN],
             &root,
         );
-        c.aircraft = c
-            .onboard_model(&c.estimator.shape.undeformed)
+        c.rebuild_onboard_model(Shape::Undeformed)
             .map_err(ConfigError::Model)?;
         let trim =
             crate::ndi::trim_level_flight(&c.aircraft, T::cast_f32(mission.speed_cmd_m_s), 32);
@@ -449,7 +448,7 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
                 if !g.status.has_reference_point() {
                     extra_flags |= command_flags::NO_REFERENCE_POINT;
                 }
-                if !g.status.is_error() && self.rebuild_onboard_model().is_ok() {
+                if !g.status.is_error() && self.rebuild_onboard_model(Shape::Measured).is_ok() {
                     if inverted_before && report.channel_healthy(Channel::ImuAccel) {
                         self.estimate_mass(frame, dt_s);
                     }
@@ -524,26 +523,14 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
         }
     }
 
-    /// Rebuild the onboard rigid model (paper §III.C.2) in place from the current shape and
+    /// Rebuild the onboard rigid model (paper §III.C.2) in place from a shape and the current
     /// mean-axis outputs; an error leaves the previous model.
-    fn rebuild_onboard_model(&mut self) -> Result<(), ModelError> {
+    fn rebuild_onboard_model(&mut self, which: Shape) -> Result<(), ModelError> {
+        let shape = match which {
+            Shape::Measured => &self.estimator.shape.shape,
+            Shape::Undeformed => &self.estimator.shape.undeformed,
+        };
         self.aircraft.set_from_node_shape(
-            &self.estimator.shape.shape,
-            self.config.geometry.nodes(),
-            &self.config.engine_nodes,
-            &self.config.section,
-            &self.estimator.mean_axis.out,
-            self.config.air_density_kg_m3,
-            self.config.gravity_m_s2,
-        )
-    }
-
-    /// The onboard rigid model (paper §III.C.2) of `shape` with the current mean-axis outputs.
-    fn onboard_model(
-        &self,
-        shape: &NodeShape<T, NN>,
-    ) -> Result<RigidAircraft<T, NSTRIP>, ModelError> {
-        RigidAircraft::from_node_shape(
             shape,
             self.config.geometry.nodes(),
             &self.config.engine_nodes,
@@ -560,12 +547,17 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
     /// undeformed shape), and Standby lasts `recovery_frames` frames (2.5 s at 20 Hz): flying
     /// the undeformed trim pitched the heavy flexible wing down by 0.05 rad and cost 2.4 m of
     /// altitude before Normal. Not converged or invalid: the previous trim is kept (and retried
-    /// on the next Standby frame).
+    /// on the next Standby frame). The model is built in place (nothing but Normal steps and
+    /// this trim reads it, and every Normal step rebuilds it first).
     fn retrim_on_measured_shape(&mut self) {
-        let Ok(ac) = self.onboard_model(&self.estimator.shape.shape) else {
+        if self.rebuild_onboard_model(Shape::Measured).is_err() {
             return;
-        };
-        let trim = crate::ndi::trim_level_flight(&ac, T::cast_f32(self.mission.speed_cmd_m_s), 32);
+        }
+        let trim = crate::ndi::trim_level_flight(
+            &self.aircraft,
+            T::cast_f32(self.mission.speed_cmd_m_s),
+            32,
+        );
         if !trim.converged {
             return;
         }
@@ -576,7 +568,6 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
         {
             return;
         }
-        self.aircraft = ac;
         self.ndi.memory = NdiMemory::from_trim(&trim);
         self.last_ndi.controls = trim.controls;
         self.last_ndi.theta_c_rad = trim.theta_rad;
@@ -637,6 +628,15 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
             step_duration_ns: 0,
         }
     }
+}
+
+/// Which reconstruction the onboard model is built from.
+#[derive(Clone, Copy)]
+enum Shape {
+    /// The current one.
+    Measured,
+    /// The undeformed shape (the initial trim).
+    Undeformed,
 }
 
 /// A harmless stand-in until the first real model is built in [`Controller::init`].
