@@ -229,6 +229,21 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
         config: ControllerConfig<T, NS, NN, NM>,
         mission: &MissionUpload,
     ) -> Result<Self, ConfigError> {
+        let mut slot = None;
+        Self::init_in(&mut slot, config, mission)?;
+        // `init_in` fills the slot whenever it succeeds.
+        slot.ok_or(ConfigError::Trim)
+    }
+
+    /// [`Self::init`] into `slot` (static storage on a flight computer): the controller is
+    /// completed where it will live instead of being returned by value, which keeps copies of
+    /// it off the stack. On an error the slot is left empty.
+    pub fn init_in(
+        slot: &mut Option<Self>,
+        config: ControllerConfig<T, NS, NN, NM>,
+        mission: &MissionUpload,
+    ) -> Result<(), ConfigError> {
+        *slot = None;
         let g = &config.geometry;
         if g.node_count == 0 || g.node_count > NN || g.station_count == 0 || g.station_count > NS {
             return Err(ConfigError::Geometry(GeometryError::BadSize));
@@ -260,7 +275,7 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
         let supervisor = Supervisor::new(config.supervisor).map_err(|_| ConfigError::Supervisor)?;
         let path = Path::from_spec(&hal::PathSpec::line([0.0, 0.0], [0.0, 1.0]))
             .map_err(ConfigError::Path)?;
-        let mut c = Self {
+        let c = slot.insert(Self {
             config,
             estimator,
             guidance: L1Guidance::new(config.guidance, path),
@@ -276,7 +291,17 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
             mass_estimator: MassEstimator::new(config.mass_estimator),
             payload_in_model_kg: T::cast_f32(mission.payload_mass_kg),
             last_step_inverted: false,
-        };
+        });
+        let result = c.complete_init(mission);
+        if result.is_err() {
+            *slot = None;
+        }
+        result
+    }
+
+    /// The rest of [`Self::init_in`]: the mission and the initial trim.
+    fn complete_init(&mut self, mission: &MissionUpload) -> Result<(), ConfigError> {
+        let c = self;
         c.upload_mission(mission)?;
         // Onboard model of the undeformed shape, at rest, for the initial trim.
         let root = RootMotion::default();
@@ -301,7 +326,7 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
         c.supervisor = Supervisor::new(c.config.supervisor).map_err(|_| ConfigError::Trim)?;
         c.last_ndi.controls = trim.controls;
         c.last_ndi.theta_c_rad = trim.theta_rad;
-        Ok(c)
+        Ok(())
     }
 
     /// Replace the active mission (path, commanded speed and altitude, look-forward lengths,

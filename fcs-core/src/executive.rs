@@ -156,11 +156,10 @@ impl<'c, K: TickCounter, P: StackProbe> Executive<'c, K, P> {
     fn initialise(&mut self, mission: &MissionUpload) -> Serviced {
         let t0 = self.counter.mark();
         let result = seed_config::<f32>(mission.payload_mass_kg)
-            .and_then(|cfg| FlightController::init(cfg, mission));
+            .and_then(|cfg| FlightController::init_in(self.controller, cfg, mission));
         let ticks = self.counter.ticks_since(t0);
         match result {
-            Ok(c) => {
-                *self.controller = Some(c);
+            Ok(()) => {
                 self.mission_id = mission.mission_id;
                 self.report.state = BoardState::Running;
                 self.report.init_ticks = ticks;
