@@ -30,7 +30,7 @@ use crate::model::{
     ENGINE_COUNT, ModelError, Motion, RigidAircraft, SectionProperties, forces_and_moments,
 };
 use crate::ndi::{NdiConfig, NdiController, NdiFlags, NdiInputs, NdiMemory, NdiOutput};
-use crate::shape::{GeometryError, ShapeEstimator, WingGeometry, stations_from_hal};
+use crate::shape::{GeometryError, WingGeometry, stations_from_hal};
 use hal::messages::command_flags;
 use hal::{ActuatorCommand, ControllerMode, MAX_WAYPOINTS, MissionUpload, SensorFrame, Telemetry};
 use nalgebra::Vector3;
@@ -269,15 +269,17 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
         if !config.mass_estimator.is_valid() {
             return Err(ConfigError::MassEstimator);
         }
-        let shape = ShapeEstimator::new(config.geometry);
-        let estimator = FlexibleStateEstimator::new(shape, config.mass, config.rotary_inertia)
+        // Checked here, in the order of the refusals, as the estimator would check it below.
+        config
+            .mass
+            .validate(config.geometry.node_count.min(NN))
             .map_err(ConfigError::Mass)?;
         let supervisor = Supervisor::new(config.supervisor).map_err(|_| ConfigError::Supervisor)?;
         let path = Path::from_spec(&hal::PathSpec::line([0.0, 0.0], [0.0, 1.0]))
             .map_err(ConfigError::Path)?;
         let c = slot.insert(Self {
             config,
-            estimator,
+            estimator: FlexibleStateEstimator::blank(),
             guidance: L1Guidance::new(config.guidance, path),
             ndi: NdiController::new(config.ndi, NdiMemory::default()),
             supervisor,
@@ -302,6 +304,10 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
     /// The rest of [`Self::init_in`]: the mission and the initial trim.
     fn complete_init(&mut self, mission: &MissionUpload) -> Result<(), ConfigError> {
         let c = self;
+        // In place: the estimator is most of the controller's size.
+        c.estimator
+            .reset(c.config.geometry, c.config.mass, c.config.rotary_inertia)
+            .map_err(ConfigError::Mass)?;
         c.upload_mission(mission)?;
         // Onboard model of the undeformed shape, at rest, for the initial trim.
         let root = RootMotion::default();

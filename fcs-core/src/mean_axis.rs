@@ -46,7 +46,7 @@ use crate::kinematics::{
     Euler312, Euler312Rates, EulerStatus, euler_312_from_dcm_with_psi, euler_rates_from_omega,
     exp_so3, log_so3, reorthonormalize, skew,
 };
-use crate::shape::{NodeShape, ShapeEstimator, ShapeStatus};
+use crate::shape::{NodeShape, ShapeEstimator, ShapeStatus, WingGeometry};
 use nalgebra::{Matrix3, Vector3};
 
 /// Plausibility limit of every input component of [`MeanAxisEstimator::update`] (positions in
@@ -173,6 +173,28 @@ impl<T: Real, const NM: usize> MassModel<T, NM> {
                 mass_kg: mass_per_length_kg_m * l,
                 inertia_b_kg_m2: Matrix3::from_diagonal(&Vector3::new(i11 * l, i22 * l, i33 * l)),
             })?;
+        }
+        Ok(())
+    }
+}
+
+/// Every body on a node of `undeformed` and physically valid.
+fn check_model<T: Real, const NN: usize, const NM: usize>(
+    mass: &MassModel<T, NM>,
+    undeformed: &NodeShape<T, NN>,
+) -> Result<(), MassModelError> {
+    mass.validate(undeformed.node_count.min(NN))
+}
+
+impl<T: Real, const NM: usize> MassModel<T, NM> {
+    /// Every body in use on one of the first `node_count` nodes and physically valid (what
+    /// [`MeanAxisEstimator::new`] requires).
+    pub fn validate(&self, node_count: usize) -> Result<(), MassModelError> {
+        for p in self.active() {
+            if p.node >= node_count {
+                return Err(MassModelError::BadNode);
+            }
+            check_point(p)?;
         }
         Ok(())
     }
@@ -706,30 +728,56 @@ impl<T: Real, const NN: usize, const NM: usize> MeanAxisEstimator<T, NN, NM> {
         undeformed: &NodeShape<T, NN>,
         rotary_inertia: RotaryInertia,
     ) -> Result<Self, MassModelError> {
-        for p in mass.active() {
-            if p.node >= undeformed.node_count.min(NN) {
-                return Err(MassModelError::BadNode);
-            }
-            check_point(p)?;
-        }
-        let mut s = Self {
-            mass,
-            rotary_inertia,
+        let mut s = Self::blank();
+        s.reset(mass, undeformed, rotary_inertia)?;
+        Ok(s)
+    }
+
+    /// [`Self::new`] in place; an error leaves `self` unchanged.
+    pub fn reset(
+        &mut self,
+        mass: MassModel<T, NM>,
+        undeformed: &NodeShape<T, NN>,
+        rotary_inertia: RotaryInertia,
+    ) -> Result<(), MassModelError> {
+        check_model(&mass, undeformed)?;
+        self.mass = mass;
+        self.rotary_inertia = rotary_inertia;
+        self.orientation = OrientationMode::Buckens;
+        self.blend_initialized = false;
+        self.undeformed = *undeformed;
+        // Zero fills (small code): the bodies' entries are set before they are read.
+        self.ref_rho = [Vector3::zeros(); NM];
+        self.ref_c = [Matrix3::zeros(); NM];
+        self.ws_r = [Vector3::zeros(); NM];
+        self.ws_v = [Vector3::zeros(); NM];
+        self.ws_w = [Vector3::zeros(); NM];
+        self.ws_j = [Matrix3::zeros(); NM];
+        self.ws_c = [Matrix3::zeros(); NM];
+        self.out = MeanAxisOutputs::default();
+        self.status = MeanAxisStatus::default();
+        self.rebuild_reference();
+        Ok(())
+    }
+
+    /// Storage for [`Self::reset`]: no body, zero fills (small code; `reset` sets every field).
+    fn blank() -> Self {
+        Self {
+            mass: MassModel::default(),
+            rotary_inertia: RotaryInertia::Include,
             orientation: OrientationMode::Buckens,
             blend_initialized: false,
-            undeformed: *undeformed,
+            undeformed: NodeShape::zeroed(),
             ref_rho: [Vector3::zeros(); NM],
-            ref_c: [Matrix3::identity(); NM],
+            ref_c: [Matrix3::zeros(); NM],
             ws_r: [Vector3::zeros(); NM],
             ws_v: [Vector3::zeros(); NM],
             ws_w: [Vector3::zeros(); NM],
             ws_j: [Matrix3::zeros(); NM],
-            ws_c: [Matrix3::identity(); NM],
+            ws_c: [Matrix3::zeros(); NM],
             out: MeanAxisOutputs::default(),
             status: MeanAxisStatus::default(),
-        };
-        s.rebuild_reference();
-        Ok(s)
+        }
     }
 
     /// The mass model in use.
@@ -1048,6 +1096,28 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize>
     ) -> Result<Self, MassModelError> {
         let mean_axis = MeanAxisEstimator::new(mass, &shape.undeformed, rotary_inertia)?;
         Ok(Self { shape, mean_axis })
+    }
+
+    /// Storage for [`Self::reset`].
+    pub(crate) fn blank() -> Self {
+        Self {
+            shape: ShapeEstimator::blank(),
+            mean_axis: MeanAxisEstimator::blank(),
+        }
+    }
+
+    /// [`Self::new`] in place from the geometry: the shape estimator for `geometry`, the mean axes
+    /// for `mass`. An error (from the mass model) leaves the estimator reset to `geometry` but
+    /// without a usable mass model; the caller discards it.
+    pub fn reset(
+        &mut self,
+        geometry: WingGeometry<T, NS, NN>,
+        mass: MassModel<T, NM>,
+        rotary_inertia: RotaryInertia,
+    ) -> Result<(), MassModelError> {
+        self.shape.reset(geometry);
+        self.mean_axis
+            .reset(mass, &self.shape.undeformed, rotary_inertia)
     }
 
     /// One sensor frame: curvatures (B components, 1/m) with validity, time since the previous

@@ -314,6 +314,18 @@ impl<T, const NN: usize> NodeShape<T, NN> {
         self.position_r_m.get(..self.node_count).unwrap_or(&[])
     }
 
+    /// No node, all entries zero: storage to be overwritten (zero fills keep the code small).
+    pub(crate) fn zeroed() -> Self
+    where
+        T: Real,
+    {
+        Self {
+            node_count: 0,
+            position_r_m: [Vector3::zeros(); NN],
+            c_br: [Matrix3::zeros(); NN],
+        }
+    }
+
     /// Frames C^{B_n R} of the nodes in use.
     pub fn frames(&self) -> &[Matrix3<T>] {
         self.c_br.get(..self.node_count).unwrap_or(&[])
@@ -733,6 +745,51 @@ impl<T: Real, const NS: usize, const NN: usize> ShapeEstimator<T, NS, NN> {
             shape: undeformed,
             previous: undeformed,
             undeformed,
+            velocity_rel_r_m_s: [Vector3::zeros(); NN],
+            omega_rel_r_rad_s: [Vector3::zeros(); NN],
+            updates: 0,
+            status: ShapeStatus::default(),
+        }
+    }
+
+    /// [`Self::new`] in place (the controller's estimator is too large to build on the stack of
+    /// a small flight computer).
+    pub fn reset(&mut self, geometry: WingGeometry<T, NS, NN>) {
+        self.geometry = geometry;
+        self.profile = CurvatureProfile::default();
+        self.profile
+            .build(&self.geometry, &[Vector3::zeros(); NS], &[false; NS]);
+        // Every node in use is written by the reconstruction; the rest is ignored.
+        self.undeformed = NodeShape::zeroed();
+        reconstruct(&self.geometry, &self.profile, &mut self.undeformed);
+        self.shape = self.undeformed;
+        self.previous = self.undeformed;
+        self.velocity_rel_r_m_s = [Vector3::zeros(); NN];
+        self.omega_rel_r_rad_s = [Vector3::zeros(); NN];
+        self.updates = 0;
+        self.status = ShapeStatus::default();
+    }
+
+    /// Storage for [`Self::reset`]: no station, the nodes at the root.
+    pub(crate) fn blank() -> Self {
+        let half = HalfWing::straight_with_kinks(T::one(), &[]);
+        Self {
+            geometry: WingGeometry {
+                right: half,
+                left: half,
+                node_count: 0,
+                station_count: 0,
+                node_arc_length_m: [T::zero(); NN],
+                station_arc_length_m: [T::zero(); NS],
+                extrapolation: Extrapolation::TaperToTip,
+                interpolation: Interpolation::Linear,
+                substeps: 1,
+                rate_filter_time_constant_s: T::zero(),
+            },
+            profile: CurvatureProfile::default(),
+            shape: NodeShape::zeroed(),
+            previous: NodeShape::zeroed(),
+            undeformed: NodeShape::zeroed(),
             velocity_rel_r_m_s: [Vector3::zeros(); NN],
             omega_rel_r_rad_s: [Vector3::zeros(); NN],
             updates: 0,
