@@ -8,8 +8,10 @@
 //!   ─► supervisor.command (mode logic, allocation, saturation, sanitize) ─► ActuatorCommand
 //! ```
 //!
-//! All state is fixed-size (`NS` strain stations, `NN` shape nodes, `NM` mass bodies,
-//! `NSTRIP = NN − 1` aerodynamic strips); nothing allocates, every loop is bounded and every
+//! All state is fixed-size: the const generics are capacities (`NS` strain stations, `NN` shape
+//! nodes, `NM` mass bodies, `NSTRIP` aerodynamic strips) and the vehicle's counts in use come
+//! with the configuration (one strip per element: nodes − 1 strips), so one build flies any
+//! vehicle that fits. Nothing allocates, every loop is bounded and every
 //! iterative solver has a cap whose status reaches the telemetry. The controller reads no clock:
 //! time comes from the sensor frames, and the step duration in the telemetry is filled in by the
 //! executive that owns the clock (`hal::traits::MonotonicClock`).
@@ -28,7 +30,7 @@ use crate::model::{
     ENGINE_COUNT, ModelError, Motion, RigidAircraft, SectionProperties, forces_and_moments,
 };
 use crate::ndi::{NdiConfig, NdiController, NdiFlags, NdiInputs, NdiMemory, NdiOutput};
-use crate::shape::{GeometryError, NodeShape, ShapeEstimator, WingGeometry, stations_from_hal};
+use crate::shape::{GeometryError, WingGeometry, stations_from_hal};
 use hal::messages::command_flags;
 use hal::{ActuatorCommand, ControllerMode, MAX_WAYPOINTS, MissionUpload, SensorFrame, Telemetry};
 use nalgebra::Vector3;
@@ -75,7 +77,7 @@ pub struct ControllerConfig<T: Real, const NS: usize, const NN: usize, const NM:
 pub enum ConfigError {
     /// The geometry or sensor layout is invalid.
     Geometry(GeometryError),
-    /// `NSTRIP` is not `NN − 1`.
+    /// The geometry's node count minus one (its strips) exceeds the strip capacity `NSTRIP`.
     StripCount,
     /// The mass model is invalid or the payload body index is out of range.
     Mass(MassModelError),
@@ -107,7 +109,7 @@ impl ConfigError {
     /// representative of the variants that carry one.
     const TABLE: [(u32, &'static str); 13] = [
         (1, "geometry or sensor layout invalid"),
-        (2, "strip count is not node count - 1"),
+        (2, "strips (nodes - 1) exceed the strip capacity"),
         (3, "mass model invalid or payload body out of range"),
         (4, "engine node index out of range"),
         (5, "onboard model cannot be built from the undeformed shape"),
@@ -227,10 +229,33 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
         config: ControllerConfig<T, NS, NN, NM>,
         mission: &MissionUpload,
     ) -> Result<Self, ConfigError> {
-        if NSTRIP + 1 != NN {
+        let mut slot = None;
+        Self::init_in(&mut slot, config, mission)?;
+        // `init_in` fills the slot whenever it succeeds.
+        slot.ok_or(ConfigError::Trim)
+    }
+
+    /// [`Self::init`] into `slot` (static storage on a flight computer): the controller is
+    /// completed where it will live instead of being returned by value, which keeps copies of
+    /// it off the stack. On an error the slot is left empty.
+    pub fn init_in(
+        slot: &mut Option<Self>,
+        config: ControllerConfig<T, NS, NN, NM>,
+        mission: &MissionUpload,
+    ) -> Result<(), ConfigError> {
+        *slot = None;
+        let g = &config.geometry;
+        if g.node_count == 0 || g.node_count > NN || g.station_count == 0 || g.station_count > NS {
+            return Err(ConfigError::Geometry(GeometryError::BadSize));
+        }
+        // A sensor frame carries at most this many stations; a wider layout could never be read.
+        if g.station_count > hal::MAX_STRAIN_STATIONS {
+            return Err(ConfigError::Geometry(GeometryError::StationsExceedFrame));
+        }
+        if g.node_count < 2 || g.node_count - 1 > NSTRIP {
             return Err(ConfigError::StripCount);
         }
-        if config.engine_nodes.iter().any(|&n| n >= NN) {
+        if config.engine_nodes.iter().any(|&n| n >= g.node_count) {
             return Err(ConfigError::EngineNode);
         }
         if !config.ndi.is_valid() {
@@ -244,15 +269,17 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
         if !config.mass_estimator.is_valid() {
             return Err(ConfigError::MassEstimator);
         }
-        let shape = ShapeEstimator::new(config.geometry);
-        let estimator = FlexibleStateEstimator::new(shape, config.mass, config.rotary_inertia)
+        // Checked here, in the order of the refusals, as the estimator would check it below.
+        config
+            .mass
+            .validate(config.geometry.node_count.min(NN))
             .map_err(ConfigError::Mass)?;
         let supervisor = Supervisor::new(config.supervisor).map_err(|_| ConfigError::Supervisor)?;
         let path = Path::from_spec(&hal::PathSpec::line([0.0, 0.0], [0.0, 1.0]))
             .map_err(ConfigError::Path)?;
-        let mut c = Self {
+        let c = slot.insert(Self {
             config,
-            estimator,
+            estimator: FlexibleStateEstimator::blank(),
             guidance: L1Guidance::new(config.guidance, path),
             ndi: NdiController::new(config.ndi, NdiMemory::default()),
             supervisor,
@@ -266,7 +293,21 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
             mass_estimator: MassEstimator::new(config.mass_estimator),
             payload_in_model_kg: T::cast_f32(mission.payload_mass_kg),
             last_step_inverted: false,
-        };
+        });
+        let result = c.complete_init(mission);
+        if result.is_err() {
+            *slot = None;
+        }
+        result
+    }
+
+    /// The rest of [`Self::init_in`]: the mission and the initial trim.
+    fn complete_init(&mut self, mission: &MissionUpload) -> Result<(), ConfigError> {
+        let c = self;
+        // In place: the estimator is most of the controller's size.
+        c.estimator
+            .reset(c.config.geometry, c.config.mass, c.config.rotary_inertia)
+            .map_err(ConfigError::Mass)?;
         c.upload_mission(mission)?;
         // Onboard model of the undeformed shape, at rest, for the initial trim.
         let root = RootMotion::default();
@@ -277,8 +318,7 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
             &[Vector3::zeros(); NN],
             &root,
         );
-        c.aircraft = c
-            .onboard_model(&c.estimator.shape.undeformed)
+        c.rebuild_onboard_model(Shape::Undeformed)
             .map_err(ConfigError::Model)?;
         let trim =
             crate::ndi::trim_level_flight(&c.aircraft, T::cast_f32(mission.speed_cmd_m_s), 32);
@@ -292,7 +332,7 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
         c.supervisor = Supervisor::new(c.config.supervisor).map_err(|_| ConfigError::Trim)?;
         c.last_ndi.controls = trim.controls;
         c.last_ndi.theta_c_rad = trim.theta_rad;
-        Ok(c)
+        Ok(())
     }
 
     /// Replace the active mission (path, commanded speed and altitude, look-forward lengths,
@@ -402,7 +442,8 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
                 &mut valid,
             );
             if mapped.is_ok() {
-                for (j, v) in valid.iter_mut().enumerate() {
+                let stations = self.config.geometry.station_count;
+                for (j, v) in valid.iter_mut().enumerate().take(stations) {
                     let bit = u32::try_from(j)
                         .ok()
                         .and_then(|j| 1u32.checked_shl(j))
@@ -438,14 +479,11 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
                 if !g.status.has_reference_point() {
                     extra_flags |= command_flags::NO_REFERENCE_POINT;
                 }
-                if !g.status.is_error()
-                    && let Ok(ac) = self.onboard_model(&self.estimator.shape.shape)
-                {
+                if !g.status.is_error() && self.rebuild_onboard_model(Shape::Measured).is_ok() {
                     if inverted_before && report.channel_healthy(Channel::ImuAccel) {
-                        self.estimate_mass(&ac, frame, dt_s);
+                        self.estimate_mass(frame, dt_s);
                     }
                     let out = &self.estimator.mean_axis.out;
-                    self.aircraft = ac;
                     let mut inputs = NdiInputs::from_estimates(out, &g);
                     inputs.omega_ma_rad_s = omega_filtered_ma;
                     let n = self.ndi.update_with_dt(&self.aircraft, &inputs, dt_s);
@@ -474,14 +512,16 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
     }
 
     /// Mass estimation ([`crate::mass`]) over the interval just flown. The sample balances the
-    /// onboard model's non-gravitational loads (strips and thrusts of `ac` at the estimated
+    /// onboard model's non-gravitational loads (strips and thrusts of the model just built from
+    /// this frame's shape, at the estimated
     /// motion, under the last inversion's controls) against the root IMU's specific force. The
     /// payload share of the filtered mass goes into the onboard mass model, and the mean-axis
     /// outputs use it from the next estimator update on.
-    fn estimate_mass(&mut self, ac: &RigidAircraft<T, NSTRIP>, frame: &SensorFrame, dt_s: T) {
+    fn estimate_mass(&mut self, frame: &SensorFrame, dt_s: T) {
         if !self.mass_estimator.config.is_on() {
             return;
         }
+        let ac = &self.aircraft;
         let out = &self.estimator.mean_axis.out;
         let e = &out.euler_ma;
         let motion = Motion {
@@ -514,14 +554,16 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
         }
     }
 
-    /// The onboard rigid model (paper §III.C.2) of `shape` with the current mean-axis outputs.
-    fn onboard_model(
-        &self,
-        shape: &NodeShape<T, NN>,
-    ) -> Result<RigidAircraft<T, NSTRIP>, ModelError> {
-        RigidAircraft::from_node_shape(
+    /// Rebuild the onboard rigid model (paper §III.C.2) in place from a shape and the current
+    /// mean-axis outputs; an error leaves the previous model.
+    fn rebuild_onboard_model(&mut self, which: Shape) -> Result<(), ModelError> {
+        let shape = match which {
+            Shape::Measured => &self.estimator.shape.shape,
+            Shape::Undeformed => &self.estimator.shape.undeformed,
+        };
+        self.aircraft.set_from_node_shape(
             shape,
-            &self.config.geometry.node_arc_length_m,
+            self.config.geometry.nodes(),
             &self.config.engine_nodes,
             &self.config.section,
             &self.estimator.mean_axis.out,
@@ -536,12 +578,17 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
     /// undeformed shape), and Standby lasts `recovery_frames` frames (2.5 s at 20 Hz): flying
     /// the undeformed trim pitched the heavy flexible wing down by 0.05 rad and cost 2.4 m of
     /// altitude before Normal. Not converged or invalid: the previous trim is kept (and retried
-    /// on the next Standby frame).
+    /// on the next Standby frame). The model is built in place (nothing but Normal steps and
+    /// this trim reads it, and every Normal step rebuilds it first).
     fn retrim_on_measured_shape(&mut self) {
-        let Ok(ac) = self.onboard_model(&self.estimator.shape.shape) else {
+        if self.rebuild_onboard_model(Shape::Measured).is_err() {
             return;
-        };
-        let trim = crate::ndi::trim_level_flight(&ac, T::cast_f32(self.mission.speed_cmd_m_s), 32);
+        }
+        let trim = crate::ndi::trim_level_flight(
+            &self.aircraft,
+            T::cast_f32(self.mission.speed_cmd_m_s),
+            32,
+        );
         if !trim.converged {
             return;
         }
@@ -552,7 +599,6 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
         {
             return;
         }
-        self.aircraft = ac;
         self.ndi.memory = NdiMemory::from_trim(&trim);
         self.last_ndi.controls = trim.controls;
         self.last_ndi.theta_c_rad = trim.theta_rad;
@@ -615,10 +661,20 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
     }
 }
 
+/// Which reconstruction the onboard model is built from.
+#[derive(Clone, Copy)]
+enum Shape {
+    /// The current one.
+    Measured,
+    /// The undeformed shape (the initial trim).
+    Undeformed,
+}
+
 /// A harmless stand-in until the first real model is built in [`Controller::init`].
 fn placeholder_aircraft<T: Real, const NSTRIP: usize>() -> RigidAircraft<T, NSTRIP> {
     use crate::model::{Engine, Strip};
     RigidAircraft {
+        strip_count: 0,
         strips: [Strip::default(); NSTRIP],
         engines: [Engine::default(); ENGINE_COUNT],
         mass_kg: T::one(),

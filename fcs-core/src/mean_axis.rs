@@ -46,7 +46,7 @@ use crate::kinematics::{
     Euler312, Euler312Rates, EulerStatus, euler_312_from_dcm_with_psi, euler_rates_from_omega,
     exp_so3, log_so3, reorthonormalize, skew,
 };
-use crate::shape::{NodeShape, ShapeEstimator, ShapeStatus};
+use crate::shape::{NodeShape, ShapeEstimator, ShapeStatus, WingGeometry};
 use nalgebra::{Matrix3, Vector3};
 
 /// Plausibility limit of every input component of [`MeanAxisEstimator::update`] (positions in
@@ -83,7 +83,7 @@ impl<T: Real> Default for PointMass<T> {
 pub enum MassModelError {
     /// No room left (capacity `NM`).
     Full,
-    /// A node index is not below `NN`.
+    /// A node index is not below the shape's node count.
     BadNode,
     /// Negative, non-finite or implausible (> [`INPUT_LIMIT`]) mass, offset or inertia, or a
     /// non-symmetric inertia.
@@ -141,13 +141,14 @@ impl<T: Real, const NM: usize> MassModel<T, NM> {
     /// taken as the beam ends). This is the trapezoidal rule for the mass integrals: the
     /// translational inertia of a uniform straight wing is over-estimated by h²/(2a²) relative
     /// (h node spacing, a half span; 0.35 % for 24 elements on the 73-m wing).
-    pub fn add_beam<const NN: usize>(
+    pub fn add_beam(
         &mut self,
-        node_arc_length_m: &[T; NN],
+        node_arc_length_m: &[T],
         mass_per_length_kg_m: T,
         section_inertia_per_length_kg_m: [T; 3],
     ) -> Result<(), MassModelError> {
-        if NN < 2
+        let nn = node_arc_length_m.len();
+        if nn < 2
             || node_arc_length_m.windows(2).any(|w| match w {
                 [a, b] => b <= a,
                 _ => false,
@@ -157,7 +158,7 @@ impl<T: Real, const NM: usize> MassModel<T, NM> {
         }
         let [i11, i22, i33] = section_inertia_per_length_kg_m;
         let half = T::cast_f64(0.5);
-        for n in 0..NN {
+        for n in 0..nn {
             let s = node_arc_length_m.get(n).copied().unwrap_or_else(T::zero);
             let prev = n
                 .checked_sub(1)
@@ -172,6 +173,28 @@ impl<T: Real, const NM: usize> MassModel<T, NM> {
                 mass_kg: mass_per_length_kg_m * l,
                 inertia_b_kg_m2: Matrix3::from_diagonal(&Vector3::new(i11 * l, i22 * l, i33 * l)),
             })?;
+        }
+        Ok(())
+    }
+}
+
+/// Every body on a node of `undeformed` and physically valid.
+fn check_model<T: Real, const NN: usize, const NM: usize>(
+    mass: &MassModel<T, NM>,
+    undeformed: &NodeShape<T, NN>,
+) -> Result<(), MassModelError> {
+    mass.validate(undeformed.node_count.min(NN))
+}
+
+impl<T: Real, const NM: usize> MassModel<T, NM> {
+    /// Every body in use on one of the first `node_count` nodes and physically valid (what
+    /// [`MeanAxisEstimator::new`] requires).
+    pub fn validate(&self, node_count: usize) -> Result<(), MassModelError> {
+        for p in self.active() {
+            if p.node >= node_count {
+                return Err(MassModelError::BadNode);
+            }
+            check_point(p)?;
         }
         Ok(())
     }
@@ -699,36 +722,62 @@ pub struct MeanAxisEstimator<T, const NN: usize, const NM: usize> {
 
 impl<T: Real, const NN: usize, const NM: usize> MeanAxisEstimator<T, NN, NM> {
     /// Build from a mass model and the undeformed shape (the Buckens reference). Every body must
-    /// reference a node below `NN`.
+    /// reference a node in use in `undeformed`.
     pub fn new(
         mass: MassModel<T, NM>,
         undeformed: &NodeShape<T, NN>,
         rotary_inertia: RotaryInertia,
     ) -> Result<Self, MassModelError> {
-        for p in mass.active() {
-            if p.node >= NN {
-                return Err(MassModelError::BadNode);
-            }
-            check_point(p)?;
-        }
-        let mut s = Self {
-            mass,
-            rotary_inertia,
+        let mut s = Self::blank();
+        s.reset(mass, undeformed, rotary_inertia)?;
+        Ok(s)
+    }
+
+    /// [`Self::new`] in place; an error leaves `self` unchanged.
+    pub fn reset(
+        &mut self,
+        mass: MassModel<T, NM>,
+        undeformed: &NodeShape<T, NN>,
+        rotary_inertia: RotaryInertia,
+    ) -> Result<(), MassModelError> {
+        check_model(&mass, undeformed)?;
+        self.mass = mass;
+        self.rotary_inertia = rotary_inertia;
+        self.orientation = OrientationMode::Buckens;
+        self.blend_initialized = false;
+        self.undeformed = *undeformed;
+        // Zero fills (small code): the bodies' entries are set before they are read.
+        self.ref_rho = [Vector3::zeros(); NM];
+        self.ref_c = [Matrix3::zeros(); NM];
+        self.ws_r = [Vector3::zeros(); NM];
+        self.ws_v = [Vector3::zeros(); NM];
+        self.ws_w = [Vector3::zeros(); NM];
+        self.ws_j = [Matrix3::zeros(); NM];
+        self.ws_c = [Matrix3::zeros(); NM];
+        self.out = MeanAxisOutputs::default();
+        self.status = MeanAxisStatus::default();
+        self.rebuild_reference();
+        Ok(())
+    }
+
+    /// Storage for [`Self::reset`]: no body, zero fills (small code; `reset` sets every field).
+    fn blank() -> Self {
+        Self {
+            mass: MassModel::default(),
+            rotary_inertia: RotaryInertia::Include,
             orientation: OrientationMode::Buckens,
             blend_initialized: false,
-            undeformed: *undeformed,
+            undeformed: NodeShape::zeroed(),
             ref_rho: [Vector3::zeros(); NM],
-            ref_c: [Matrix3::identity(); NM],
+            ref_c: [Matrix3::zeros(); NM],
             ws_r: [Vector3::zeros(); NM],
             ws_v: [Vector3::zeros(); NM],
             ws_w: [Vector3::zeros(); NM],
             ws_j: [Matrix3::zeros(); NM],
-            ws_c: [Matrix3::identity(); NM],
+            ws_c: [Matrix3::zeros(); NM],
             out: MeanAxisOutputs::default(),
             status: MeanAxisStatus::default(),
-        };
-        s.rebuild_reference();
-        Ok(s)
+        }
     }
 
     /// The mass model in use.
@@ -821,10 +870,14 @@ impl<T: Real, const NN: usize, const NM: usize> MeanAxisEstimator<T, NN, NM> {
         let ok = |x: &T| x.is_finite_real() && x.abs() <= lim;
         let finite_v = |v: &Vector3<T>| v.iter().all(ok);
         let finite_m = |m: &Matrix3<T>| m.iter().all(ok);
-        if !(shape.position_r_m.iter().all(finite_v)
-            && shape.c_br.iter().all(finite_m)
-            && velocity_rel_r_m_s.iter().all(finite_v)
-            && omega_rel_r_rad_s.iter().all(finite_v)
+        let nodes = shape.node_count.min(NN);
+        let (positions, frames) = (shape.positions(), shape.frames());
+        let velocities = velocity_rel_r_m_s.get(..nodes).unwrap_or(&[]);
+        let omegas = omega_rel_r_rad_s.get(..nodes).unwrap_or(&[]);
+        if !(positions.iter().all(finite_v)
+            && frames.iter().all(finite_m)
+            && velocities.iter().all(finite_v)
+            && omegas.iter().all(finite_v)
             && finite_v(&root.position_i_m)
             && finite_v(&root.velocity_i_m_s)
             && finite_v(&root.omega_r_rad_s)
@@ -853,10 +906,10 @@ impl<T: Real, const NN: usize, const NM: usize> MeanAxisEstimator<T, NN, NM> {
             .zip(self.ws_c.iter_mut())
         {
             let (Some(rn), Some(cn), Some(vn), Some(wn)) = (
-                shape.position_r_m.get(p.node),
-                shape.c_br.get(p.node),
-                velocity_rel_r_m_s.get(p.node),
-                omega_rel_r_rad_s.get(p.node),
+                positions.get(p.node),
+                frames.get(p.node),
+                velocities.get(p.node),
+                omegas.get(p.node),
             ) else {
                 continue;
             };
@@ -1043,6 +1096,28 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize>
     ) -> Result<Self, MassModelError> {
         let mean_axis = MeanAxisEstimator::new(mass, &shape.undeformed, rotary_inertia)?;
         Ok(Self { shape, mean_axis })
+    }
+
+    /// Storage for [`Self::reset`].
+    pub(crate) fn blank() -> Self {
+        Self {
+            shape: ShapeEstimator::blank(),
+            mean_axis: MeanAxisEstimator::blank(),
+        }
+    }
+
+    /// [`Self::new`] in place from the geometry: the shape estimator for `geometry`, the mean axes
+    /// for `mass`. An error (from the mass model) leaves the estimator reset to `geometry` but
+    /// without a usable mass model; the caller discards it.
+    pub fn reset(
+        &mut self,
+        geometry: WingGeometry<T, NS, NN>,
+        mass: MassModel<T, NM>,
+        rotary_inertia: RotaryInertia,
+    ) -> Result<(), MassModelError> {
+        self.shape.reset(geometry);
+        self.mean_axis
+            .reset(mass, &self.shape.undeformed, rotary_inertia)
     }
 
     /// One sensor frame: curvatures (B components, 1/m) with validity, time since the previous
