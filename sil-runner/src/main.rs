@@ -162,14 +162,20 @@ fn main() -> ExitCode {
             let mut failed = false;
             for path in &scenarios {
                 match Scenario::load(path) {
-                    Ok(s) => println!(
-                        "{}: ok — {} (plant {}, mode {}, {} s)",
-                        path.display(),
-                        s.title,
-                        sil_runner::run::plant_identity(s.plant, s.structure).0,
-                        s.mode.key(),
-                        s.end_time_s
-                    ),
+                    Ok(s) => match sil_runner::run::check_vehicle(&s) {
+                        Ok(()) => println!(
+                            "{}: ok — {} (plant {}, mode {}, {} s)",
+                            path.display(),
+                            s.title,
+                            sil_runner::run::plant_identity(s.plant, s.structure).0,
+                            s.mode.key(),
+                            s.end_time_s
+                        ),
+                        Err(e) => {
+                            failed = true;
+                            eprintln!("{}: {e}", path.display());
+                        }
+                    },
                     Err(e) => {
                         failed = true;
                         eprint!("{e}");

@@ -516,7 +516,7 @@ pub struct Prepared {
 
 /// The scenario's vehicle file describes the vehicle the flight software is configured for
 /// ([`crate::onboard::seed_vehicle_differences`]), whatever the file's name.
-fn check_vehicle(scenario: &Scenario) -> Result<(), RunError> {
+pub fn check_vehicle(scenario: &Scenario) -> Result<(), RunError> {
     let path = Path::new(&scenario.vehicle);
     let v =
         sil_plant::vehicle_file::VehicleFile::load(path).map_err(|e| RunError::Unsupported {

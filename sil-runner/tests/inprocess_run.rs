@@ -467,15 +467,20 @@ fn a_vehicle_is_flown_by_its_numbers_not_its_name() {
         "{err}"
     );
     // The P&H 2006 vehicle (pods, hung payload) is another aircraft for the flight software.
-    let o = run(&scenario_for(
-        &repo().join("vehicles/patil-hodges-2006.toml"),
-        "ph.toml",
-    ));
+    let ph = scenario_for(&repo().join("vehicles/patil-hodges-2006.toml"), "ph.toml");
+    let o = run(&ph);
     assert_eq!(o.status.code(), Some(2), "{o:?}");
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         err.contains("pod count (pods): 3 in the file, 0 on board"),
         "{err}"
+    );
+    // `check` refuses it too, without flying.
+    let o = Command::new(exe).arg("check").arg(&ph).output().unwrap();
+    assert_eq!(o.status.code(), Some(1), "{o:?}");
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("pod count (pods)"),
+        "{o:?}"
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
