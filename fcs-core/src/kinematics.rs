@@ -3,8 +3,8 @@
 //! Conventions (project-wide, see `docs/theory/controller.md, Part A`):
 //! - `c_ab` (paper C^{AB}) maps components in frame B to components in frame A: `v_a = c_ab v_b`.
 //! - Elementary frame rotations (component transforms of a frame rotated by +a about axis k):
-//!   C1(a) = [[1,0,0],[0,c,s],[0,-s,c]], C2(a) = [[c,0,-s],[0,1,0],[s,0,c]],
-//!   C3(a) = [[c,s,0],[-s,c,0],[0,0,1]].
+//!   `C1(a) = [[1,0,0],[0,c,s],[0,-s,c]]`, `C2(a) = [[c,0,-s],[0,1,0],[s,0,c]]`,
+//!   `C3(a) = [[c,s,0],[-s,c,0],[0,0,1]]`.
 //! - Attitude of a body-type frame M (mean axis or root) relative to I: 3-1-2 sequence,
 //!   C^{MI} = C2(phi) C1(theta) C3(psi); psi about 3 (yaw), theta about 1 (pitch), phi about 2
 //!   (roll).
@@ -164,21 +164,21 @@ pub fn propagate_frame<T: Real>(c: &Matrix3<T>, k: &Vector3<T>, ds: T) -> Matrix
     exp_so3(&(k * (-ds))) * c
 }
 
-/// Elementary frame rotation about axis 1 by +a: [[1,0,0],[0,c,s],[0,-s,c]].
+/// Elementary frame rotation about axis 1 by +a: `[[1,0,0],[0,c,s],[0,-s,c]]`.
 pub fn c1<T: Real>(a: T) -> Matrix3<T> {
     let (s, c) = a.fsin_cos();
     let (z, o) = (T::zero(), T::one());
     Matrix3::new(o, z, z, z, c, s, z, -s, c)
 }
 
-/// Elementary frame rotation about axis 2 by +a: [[c,0,-s],[0,1,0],[s,0,c]].
+/// Elementary frame rotation about axis 2 by +a: `[[c,0,-s],[0,1,0],[s,0,c]]`.
 pub fn c2<T: Real>(a: T) -> Matrix3<T> {
     let (s, c) = a.fsin_cos();
     let (z, o) = (T::zero(), T::one());
     Matrix3::new(c, z, -s, z, o, z, s, z, c)
 }
 
-/// Elementary frame rotation about axis 3 by +a: [[c,s,0],[-s,c,0],[0,0,1]].
+/// Elementary frame rotation about axis 3 by +a: `[[c,s,0],[-s,c,0],[0,0,1]]`.
 pub fn c3<T: Real>(a: T) -> Matrix3<T> {
     let (s, c) = a.fsin_cos();
     let (z, o) = (T::zero(), T::one());

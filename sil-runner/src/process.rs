@@ -210,9 +210,9 @@ fn cpu_times() -> Vec<(u64, u64)> {
 /// [`crate::link::ControllerLink::exchange_overlapped`]), else on the home cpu
 /// (**co-located**: the two processes strictly alternate, so a wake-up is a context switch on
 /// the same cpu instead of a cross-cpu interrupt, and other work cannot delay the pair's
-/// second cpu). The runner re-decides every [`PINNING_CHECK`] — a run started later claims
-/// its home cpu, other work appears on the spare cpu (busy above [`SPREAD_LEAVE_BUSY`]) or
-/// leaves it (below [`SPREAD_ENTER_BUSY`]) — and re-applies the flight software's affinity.
+/// second cpu). The runner re-decides every `PINNING_CHECK` — a run started later claims
+/// its home cpu, other work appears on the spare cpu (busy above `SPREAD_LEAVE_BUSY`) or
+/// leaves it (below `SPREAD_ENTER_BUSY`) — and re-applies the flight software's affinity.
 pub struct LockstepPinning {
     /// The allowed cpus.
     cpus: Vec<usize>,
@@ -292,7 +292,7 @@ impl LockstepPinning {
             .find(|&c| try_claim(c).is_some())
     }
 
-    /// Every [`PINNING_CHECK`] (struct docs): place the flight software (process `fcs_pid`)
+    /// Every `PINNING_CHECK` (struct docs): place the flight software (process `fcs_pid`)
     /// and re-apply its affinity. `t_s`: seconds into the run, for the log.
     pub fn update(&mut self, fcs_pid: u32, t_s: f64) {
         if self.last_check.is_some_and(|t| t.elapsed() < PINNING_CHECK) {
