@@ -36,6 +36,10 @@ impl CmsdkUart {
         let uart = Self { base: UART0_BASE };
         uart.write(BAUDDIV, MIN_BAUD_DIVIDER);
         uart.write(CTRL, CTRL_TX_EN | CTRL_RX_EN | CTRL_RX_INT_EN);
+        // Bytes sent before the receiver was enabled wait in the emulator's character device,
+        // which looks for room again only when the data register is read: read it once (it is
+        // empty), or they could wait until some unrelated event.
+        let _ = uart.read(DATA);
         Some(uart)
     }
 
