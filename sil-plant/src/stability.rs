@@ -1,4 +1,4 @@
-//! Linearized stability (issue 4): eigenvalues of the plant about an equilibrium with mode labels
+//! Linearized stability: eigenvalues of the plant about an equilibrium with mode labels
 //! ([`eig`]) and clamped-wing flutter / divergence against airspeed ([`flutter`]), on a common
 //! numerical linearization of the implicit-midpoint step ([`linearize`]). See
 //! `docs/theory/stability.md`.

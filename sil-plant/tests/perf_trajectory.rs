@@ -5,8 +5,8 @@
 //! cached per step, Jacobian reused across steps in the frame rotating with the root node,
 //! zero-skipping band solve, one elimination for the frozen-inflow factors) and compared with
 //!
-//! 1. the same manoeuvre flown by the code before these changes (commit f9d32f6:
-//!    finite-difference constraint rate, Jacobian reused unrotated), values recorded below, and
+//! 1. the same manoeuvre flown by the reference solver (finite-difference constraint rate,
+//!    Jacobian reused unrotated), values recorded below, and
 //! 2. full Newton (a fresh Jacobian at every iteration) at the same tolerance,
 //!
 //! in both tip deflections and the root position, every 0.5 s, to 1e-7 relative (1 m floor).
@@ -69,8 +69,8 @@ fn worst_relative(a: &[[f64; 5]], b: &[[f64; 5]]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Recorded with commit f9d32f6 (the code before the speed-ups), same scenario, printed with
-/// 16 significant digits.
+/// Recorded with the reference solver (finite-difference constraint rate, Jacobian reused
+/// unrotated), same scenario, printed with 16 significant digits.
 #[allow(clippy::excessive_precision)]
 const BEFORE: [[f64; 5]; 6] = [
     [

@@ -111,7 +111,7 @@ fn shipped_vehicle_matches_the_reference_table() {
             );
             assert!((r.thrust_per_engine_n - THRUST_N).abs() < 0.5);
             // Exactly mirror-symmetric vehicle: the mirrored half-wing trim is an equilibrium
-            // of the whole free beam (was 9e-3 with the left pod hung from the tilted frame).
+            // of the whole free beam (a left pod hung from the tilted frame would leave 9e-3).
             assert!(r.full_beam_residual < 1e-8, "{}", r.full_beam_residual);
             flap[k][i] = d;
         }

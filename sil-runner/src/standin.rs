@@ -5,7 +5,7 @@
 //! undeformed seed wing ([`fcs_core::model::RigidAircraft`] as built by
 //! [`fcs_core::vehicle::FlightController::init`]): quasi-steady strip aerodynamics, five thrusts,
 //! gravity, rigid 6-DOF equations (paper Eqs. 14, 15, 18 for a rigid shape). It exists so the
-//! SIL harness can be built and exercised before the flexible plant is ready (tracker issue 6).
+//! SIL harness can be exercised against a plant that matches the controller's own model.
 //! Results flown against it show how the controller drives a rigid aircraft that matches its own
 //! model exactly; they must not be read as the paper's flexible (or "deformed") results.
 //!

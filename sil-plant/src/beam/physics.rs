@@ -106,7 +106,7 @@ pub struct NodeConfig {
     pub omega_b: Vector3<f64>,
 }
 
-/// Element kinematics handed to distributed-load models (aerodynamics, issue 4).
+/// Element kinematics handed to distributed-load models (aerodynamics).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ElementKinematics {
     /// Element index.

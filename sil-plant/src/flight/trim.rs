@@ -1,4 +1,4 @@
-//! Trim in straight and level flight (issue 4 item 4; `docs/theory/trim.md`).
+//! Trim in straight and level flight (`docs/theory/trim.md`).
 //!
 //! Formulation: the aircraft is held at rest in a uniform wind `−V` along the flight direction
 //! (+Y), so the air-relative velocity of every section is `(0, V, 0)` (inertial) and the beam
