@@ -162,7 +162,7 @@ fn main() -> ExitCode {
             let mut failed = false;
             for path in &scenarios {
                 match Scenario::load(path) {
-                    Ok(s) => match sil_runner::run::check_vehicle(&s) {
+                    Ok(s) => match sil_runner::onboard::check_vehicle(&s) {
                         Ok(()) => println!(
                             "{}: ok — {} (plant {}, mode {}, {} s)",
                             path.display(),

@@ -9,6 +9,8 @@
 //! refused with the key path of each difference, whatever its name: flying it would pair a
 //! plant with a controller configured for another aircraft.
 
+use crate::run::RunError;
+use crate::scenario::Scenario;
 use fcs_core::allocation::AllocationConfig;
 use fcs_core::model::AeroCoefficients;
 use fcs_core::vehicle as fv;
@@ -173,6 +175,31 @@ pub fn seed_vehicle_differences(v: &VehicleFile) -> Vec<String> {
         }
     }
     out
+}
+
+/// The scenario's vehicle file describes the vehicle the flight software is configured for
+/// ([`seed_vehicle_differences`]), whatever the file's name.
+pub fn check_vehicle(scenario: &Scenario) -> Result<(), RunError> {
+    let path = std::path::Path::new(&scenario.vehicle);
+    let v = VehicleFile::load(path).map_err(|e| RunError::Unsupported {
+        key: "vehicle".into(),
+        message: format!("\"{}\": {e}", scenario.vehicle),
+    })?;
+    let d = seed_vehicle_differences(&v);
+    if d.is_empty() {
+        return Ok(());
+    }
+    Err(RunError::Unsupported {
+        key: "vehicle".into(),
+        message: format!(
+            "\"{}\" is not the vehicle the flight software is configured for (the seed \
+             vehicle, {}; fcs_core::vehicle::seed_config), and so is the stand-in \
+             plant; it differs in: {}",
+            scenario.vehicle,
+            crate::run::SEED_VEHICLE,
+            d.join("; ")
+        ),
+    })
 }
 
 #[cfg(test)]

@@ -16,7 +16,8 @@
 
 use crate::faults::{Faults, FcsFaults};
 use crate::link::{Answer, ControllerLink, LostCause};
-use crate::run::RunError;
+use crate::run::{Precision, RunError, RunOptions, Summary};
+use crate::scenario::Scenario;
 use hal::codec::{self, AnyMessage, FrameReceiver, MAX_FRAME_LEN, WireMessage};
 use hal::{ActuatorCommand, BoardReport, BoardState, MissionUpload, SensorFrame, Telemetry};
 use serde::{Deserialize, Serialize};
@@ -171,6 +172,42 @@ pub fn image_sizes(elf: &Path) -> Result<(u64, u64), RunError> {
         }
     }
     Ok((flash, ram))
+}
+
+/// PIL: the f32 firmware on the emulated board, in lockstep ([`crate::pil`]).
+pub fn run(scenario: &Scenario, name: &str, options: &RunOptions) -> Result<Summary, RunError> {
+    if options.precision != Precision::F32 {
+        return Err(RunError::Unsupported {
+            key: "--precision".into(),
+            message: "the firmware flies f32 (f64 does not fit a 50-ms period on a Cortex-M4F)"
+                .into(),
+        });
+    }
+    if scenario
+        .controller
+        .mass_estimation_time_constant_s
+        .is_some()
+    {
+        return Err(RunError::Unsupported {
+            key: "controller.mass_estimation_time_constant_s".into(),
+            message: "the firmware flies the seed controller settings; this key cannot reach \
+                      it yet"
+                .into(),
+        });
+    }
+    let faults = check_faults(&options.faults)?;
+    let mut prep = crate::run::prepare(scenario, options)?;
+    let firmware = firmware_for(options.board, options.firmware.as_deref())?;
+    let guard = std::time::Duration::from_secs_f64(options.deadlock_guard_s.max(0.01));
+    let mut link = PilLink::start(
+        options.board,
+        &firmware,
+        &options.out_dir,
+        &prep.mission,
+        guard,
+        faults,
+    )?;
+    crate::run::fly(scenario, name, options, &mut prep, &mut link)
 }
 
 /// The repository's firmware crate, when the runner runs from a source tree.

@@ -389,44 +389,8 @@ pub fn run_scenario(
             Precision::F64 => run_inprocess::<f64>(scenario, name, options),
         },
         Mode::Lockstep | Mode::Realtime => crate::process::run_processes(scenario, name, options),
-        Mode::Pil => run_pil(scenario, name, options),
+        Mode::Pil => crate::pil::run(scenario, name, options),
     }
-}
-
-/// PIL: the f32 firmware on the emulated board, in lockstep ([`crate::pil`]).
-fn run_pil(scenario: &Scenario, name: &str, options: &RunOptions) -> Result<Summary, RunError> {
-    if options.precision != Precision::F32 {
-        return Err(RunError::Unsupported {
-            key: "--precision".into(),
-            message: "the firmware flies f32 (f64 does not fit a 50-ms period on a Cortex-M4F)"
-                .into(),
-        });
-    }
-    if scenario
-        .controller
-        .mass_estimation_time_constant_s
-        .is_some()
-    {
-        return Err(RunError::Unsupported {
-            key: "controller.mass_estimation_time_constant_s".into(),
-            message: "the firmware flies the seed controller settings; this key cannot reach \
-                      it yet"
-                .into(),
-        });
-    }
-    let faults = crate::pil::check_faults(&options.faults)?;
-    let mut prep = prepare(scenario, options)?;
-    let firmware = crate::pil::firmware_for(options.board, options.firmware.as_deref())?;
-    let guard = std::time::Duration::from_secs_f64(options.deadlock_guard_s.max(0.01));
-    let mut link = crate::pil::PilLink::start(
-        options.board,
-        &firmware,
-        &options.out_dir,
-        &prep.mission,
-        guard,
-        faults,
-    )?;
-    fly(scenario, name, options, &mut prep, &mut link)
 }
 
 fn run_inprocess<T: Real>(
@@ -514,34 +478,9 @@ pub struct Prepared {
     pub end_time_s: f64,
 }
 
-/// The scenario's vehicle file describes the vehicle the flight software is configured for
-/// ([`crate::onboard::seed_vehicle_differences`]), whatever the file's name.
-pub fn check_vehicle(scenario: &Scenario) -> Result<(), RunError> {
-    let path = Path::new(&scenario.vehicle);
-    let v =
-        sil_plant::vehicle_file::VehicleFile::load(path).map_err(|e| RunError::Unsupported {
-            key: "vehicle".into(),
-            message: format!("\"{}\": {e}", scenario.vehicle),
-        })?;
-    let d = crate::onboard::seed_vehicle_differences(&v);
-    if d.is_empty() {
-        return Ok(());
-    }
-    Err(RunError::Unsupported {
-        key: "vehicle".into(),
-        message: format!(
-            "\"{}\" is not the vehicle the flight software is configured for (the seed \
-             vehicle, {SEED_VEHICLE}; fcs_core::vehicle::seed_config), and so is the stand-in \
-             plant; it differs in: {}",
-            scenario.vehicle,
-            d.join("; ")
-        ),
-    })
-}
-
 /// Check what the plant and controller can fly, build the plant and the initial mission.
 pub fn prepare(scenario: &Scenario, options: &RunOptions) -> Result<Prepared, RunError> {
-    check_vehicle(scenario)?;
+    crate::onboard::check_vehicle(scenario)?;
     if (scenario.air_density_kg_m3 - 1.225).abs() > 1e-9 {
         return Err(RunError::Unsupported {
             key: "air_density_kg_m3".into(),
