@@ -13,7 +13,7 @@ use fcs_core::Real;
 #[path = "../tests/support/mod.rs"]
 mod support;
 
-use fcs_core::vehicle::{self, FlightController};
+use fcs_core::vehicle::FlightController;
 use hal::{ControllerMode, MissionUpload, PathSpec, SensorFrame, TurnDirection};
 use std::hint::black_box;
 use std::time::Instant;
@@ -24,7 +24,7 @@ fn run<T: Real>(label: &str, steps: usize, quiet: bool) {
         path: PathSpec::circle([3048.0, 0.0], 3048.0, TurnDirection::Clockwise),
         ..MissionUpload::default()
     };
-    let cfg = vehicle::seed_config::<T>(T::cast_f64(45.35)).expect("seed configuration");
+    let cfg = support::seed_config::<T>(T::cast_f64(45.35));
     let mut c = FlightController::<T>::init(cfg, &mission).expect("controller init");
     let frames: Vec<SensorFrame> = (0..(steps + 60) as u64).map(frame).collect();
     // Warm up into Normal mode (50-frame recovery run).

@@ -35,8 +35,8 @@ use hal::messages::command_flags;
 use hal::{ActuatorCommand, ControllerMode, MAX_WAYPOINTS, MissionUpload, SensorFrame, Telemetry};
 use nalgebra::Vector3;
 
-/// Everything the controller is configured with (a vehicle-file quantity, built by host code or
-/// taken from [`crate::vehicle::seed_config`]).
+/// Everything the controller is configured with: the vehicle's numbers from its parameter set
+/// and the flight software's tuning ([`crate::params::config_from_params`]).
 #[derive(Clone, Copy, Debug)]
 pub struct ControllerConfig<T: Real, const NS: usize, const NN: usize, const NM: usize> {
     /// Undeformed geometry and strain-sensor layout.
@@ -70,6 +70,9 @@ pub struct ControllerConfig<T: Real, const NS: usize, const NN: usize, const NM:
     pub guidance: GuidanceConfig<T>,
     /// Local origin subtracted from GNSS positions (m) so that f32 keeps millimetres.
     pub gnss_origin_i_m: [f64; 3],
+    /// CRC of the vehicle parameter set this configuration was built from (reported in every
+    /// telemetry record; 0 for a configuration built otherwise).
+    pub params_crc32: u32,
 }
 
 /// Why the controller refused a configuration or a mission.
@@ -102,12 +105,18 @@ pub enum ConfigError {
     RateFilter,
     /// The mass-estimator settings are invalid ([`MassEstimatorConfig::is_valid`]).
     MassEstimator,
+    /// The vehicle parameter set was refused ([`hal::VehicleParams::check`]).
+    Params(hal::ParamsError),
+    /// A mission arrived before a valid vehicle parameter set.
+    Unconfigured,
+    /// A different parameter set arrived while flying (the set is fixed once initialised).
+    ConfigLocked,
 }
 
 impl ConfigError {
     /// Every error, in the order of [`ConfigError::code`] (codes 1 …), with a detail-free
     /// representative of the variants that carry one.
-    const TABLE: [(u32, &'static str); 13] = [
+    const TABLE: [(u32, &'static str); 15] = [
         (1, "geometry or sensor layout invalid"),
         (2, "strips (nodes - 1) exceed the strip capacity"),
         (3, "mass model invalid or payload body out of range"),
@@ -127,7 +136,12 @@ impl ConfigError {
         ),
         (12, "rate-filter time constant invalid"),
         (13, "mass-estimator settings invalid"),
+        (14, "unconfigured: no valid vehicle parameter set"),
+        (15, "a different vehicle parameter set while flying"),
     ];
+
+    /// Codes of [`ConfigError::Params`]: this plus the [`hal::ParamsError::code`].
+    pub const PARAMS_CODE_BASE: u32 = 100;
 
     /// A small number naming the variant (1 …), for a flight computer to report over its link
     /// (`hal::BoardReport::refusal_code`); 0 is "no error".
@@ -146,11 +160,19 @@ impl ConfigError {
             Self::Trim => 11,
             Self::RateFilter => 12,
             Self::MassEstimator => 13,
+            Self::Unconfigured => 14,
+            Self::ConfigLocked => 15,
+            Self::Params(e) => Self::PARAMS_CODE_BASE + e.code(),
         }
     }
 
     /// What a [`ConfigError::code`] means ("unknown" for a code no variant has).
     pub fn describe_code(code: u32) -> &'static str {
+        if let Some(p) = code.checked_sub(Self::PARAMS_CODE_BASE)
+            && let Some((e, _, _)) = hal::ParamsError::TABLE.iter().find(|(_, c, _)| *c == p)
+        {
+            return e.describe();
+        }
         Self::TABLE
             .iter()
             .find(|(c, _)| *c == code)
@@ -657,6 +679,7 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
             newton_iterations: u32::from(n.newton_iterations),
             newton_residual_n: f(n.newton_residual_n),
             step_duration_ns: 0,
+            params_crc32: self.config.params_crc32,
         }
     }
 }

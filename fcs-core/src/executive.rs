@@ -5,11 +5,18 @@
 //! Protocol on the link (one [`SerialLink`] carries every message both ways):
 //!
 //! ```text
+//! ground ─► VehicleParams            the vehicle: checked and held (once, before the first mission)
+//! board  ─► BoardReport              WaitingForMission, or ParamsRefused (refusal_code)
 //! ground ─► MissionUpload            the first one initialises the controller
 //! board  ─► BoardReport              Running (init_ticks), or MissionRefused (refusal_code)
 //! ground ─► [MissionUpload] SensorFrame k
 //! board  ─► Telemetry k, BoardReport k, ActuatorCommand k      (the command last)
 //! ```
+//!
+//! Until the controller is initialised the board answers every frame in Standby: telemetry
+//! with `params_crc32` 0 (unconfigured) or the held set's CRC, its report (state and refusal
+//! code) and a neutral command. Once flying, the parameter set is locked: another set is
+//! refused ([`ConfigError::ConfigLocked`]), the same one acknowledged.
 //!
 //! A mission received before a frame is applied before that frame is stepped (the serial
 //! stream keeps the order, so the result is deterministic). Frames that are not newer than the
@@ -21,10 +28,13 @@
 //! peak in a [`BoardReport`] after every step (`docs/porting.md`).
 
 use crate::controller::ConfigError;
-use crate::vehicle::{FlightController, seed_config};
+use crate::vehicle::{FlightController, flight_config};
 use hal::serial::{ByteStream, LinkError, SerialLink};
 use hal::traits::{ActuatorSink, GroundLink, MonotonicClock, SensorSource};
-use hal::{BoardReport, BoardState, MissionUpload};
+use hal::{
+    ActuatorCommand, BoardReport, BoardState, ControllerMode, MissionUpload, SensorFrame,
+    Telemetry, VehicleParams,
+};
 
 /// A free-running tick counter of the board (cycle counter, SysTick, a hardware timer).
 pub trait TickCounter {
@@ -51,6 +61,10 @@ pub trait StackProbe {
 pub enum Serviced {
     /// Nothing was waiting.
     Idle,
+    /// A vehicle parameter set was accepted.
+    Configured,
+    /// A frame was answered in Standby: no controller yet.
+    AnsweredStandby,
     /// A first mission initialised the controller.
     Initialised,
     /// A mission was refused (at initialisation or as a replacement).
@@ -62,6 +76,7 @@ pub enum Serviced {
 /// The executive's state around one f32 seed controller.
 pub struct Executive<'c, K: TickCounter, P: StackProbe> {
     controller: &'c mut Option<FlightController<f32>>,
+    params: Option<VehicleParams>,
     counter: K,
     probe: P,
     report: BoardReport,
@@ -81,6 +96,7 @@ impl<'c, K: TickCounter, P: StackProbe> Executive<'c, K, P> {
         };
         Self {
             controller,
+            params: None,
             counter,
             probe,
             report,
@@ -94,23 +110,31 @@ impl<'c, K: TickCounter, P: StackProbe> Executive<'c, K, P> {
         &self.report
     }
 
-    /// Serve the link once: initialise on the first mission, apply replacement missions, step
-    /// a waiting sensor frame and answer it. Never blocks; a board calls it in its main loop.
+    /// Serve the link once: take a parameter set, initialise on the first mission, apply
+    /// replacement missions, step a waiting sensor frame and answer it. Never blocks; a board
+    /// calls it in its main loop.
     pub fn service<S: ByteStream, C: MonotonicClock>(
         &mut self,
         link: &mut SerialLink<S, C>,
     ) -> Result<Serviced, LinkError<S::Error>> {
+        if let Some(params) = link.try_recv_vehicle_params()? {
+            let outcome = self.configure(&params);
+            link.send(&self.report)?;
+            return Ok(outcome);
+        }
         let mission = link.try_recv_mission()?;
         self.report.frames_rejected = u32::try_from(link.stats.frames_rejected).unwrap_or(u32::MAX);
         if self.controller.is_none() {
-            // Frames before the first valid mission are dropped: there is nothing to fly.
-            let _ = link.try_recv_sensor_frame()?;
-            let Some(mission) = mission else {
+            if let Some(mission) = mission {
+                let outcome = self.initialise(&mission);
+                link.send(&self.report)?;
+                return Ok(outcome);
+            }
+            let Some(frame) = link.try_recv_sensor_frame()? else {
                 return Ok(Serviced::Idle);
             };
-            let outcome = self.initialise(&mission);
-            link.send(&self.report)?;
-            return Ok(outcome);
+            self.answer_standby(link, &frame)?;
+            return Ok(Serviced::AnsweredStandby);
         }
         let mut outcome = Serviced::Idle;
         if let Some(m) = mission
@@ -152,10 +176,64 @@ impl<'c, K: TickCounter, P: StackProbe> Executive<'c, K, P> {
         Ok(Serviced::Stepped)
     }
 
+    /// Hold a parameter set that passes its checks; before the first mission only.
+    fn configure(&mut self, params: &VehicleParams) -> Serviced {
+        if self.controller.is_some() {
+            if self.params.is_some_and(|p| p.crc32 == params.crc32) {
+                return Serviced::Configured;
+            }
+            self.refuse(ConfigError::ConfigLocked);
+            return Serviced::Refused(ConfigError::ConfigLocked.code());
+        }
+        match params.check() {
+            Ok(()) => {
+                self.params = Some(*params);
+                self.report.state = BoardState::WaitingForMission;
+                self.report.refusal_code = 0;
+                Serviced::Configured
+            }
+            Err(e) => {
+                let e = ConfigError::Params(e);
+                self.params = None;
+                self.refuse(e);
+                self.report.state = BoardState::ParamsRefused;
+                Serviced::Refused(e.code())
+            }
+        }
+    }
+
+    /// Answer a frame without a controller: Standby telemetry, the report, a neutral command.
+    fn answer_standby<S: ByteStream, C: MonotonicClock>(
+        &mut self,
+        link: &mut SerialLink<S, C>,
+        frame: &SensorFrame,
+    ) -> Result<(), LinkError<S::Error>> {
+        let telemetry = Telemetry {
+            answers_seq: frame.seq,
+            time_ns: frame.time_ns,
+            mode: ControllerMode::Standby,
+            params_crc32: self.params.map_or(0, |p| p.crc32),
+            ..Telemetry::ZERO
+        };
+        let command = ActuatorCommand {
+            answers_seq: frame.seq,
+            time_ns: frame.time_ns,
+            ..ActuatorCommand::NEUTRAL
+        };
+        self.report.answers_seq = frame.seq;
+        link.send_telemetry(&telemetry)?;
+        link.send(&self.report)?;
+        link.send_actuator_command(&command)
+    }
+
     #[inline(never)]
     fn initialise(&mut self, mission: &MissionUpload) -> Serviced {
+        let Some(params) = self.params else {
+            self.refuse(ConfigError::Unconfigured);
+            return Serviced::Refused(ConfigError::Unconfigured.code());
+        };
         let t0 = self.counter.mark();
-        let result = seed_config::<f32>(mission.payload_mass_kg)
+        let result = flight_config::<f32>(&params, mission.payload_mass_kg)
             .and_then(|cfg| FlightController::init_in(self.controller, cfg, mission));
         let ticks = self.counter.ticks_since(t0);
         match result {

@@ -33,6 +33,7 @@ pub mod mathf;
 pub mod mean_axis;
 pub mod model;
 pub mod ndi;
+pub mod params;
 pub mod real;
 pub mod shape;
 pub mod vehicle;

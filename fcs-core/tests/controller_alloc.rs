@@ -51,19 +51,25 @@ fn controller_steps_never_allocate() {
     };
     for steps_f64 in [false, true] {
         let frames: Vec<SensorFrame> = (0..5000).map(frame).collect();
+        // Parameter sets come from the host (which allocates); init and steps must not.
+        let params = support::seed_params();
         let before = ALLOCATIONS.load(Ordering::SeqCst);
         let mut modes = [0usize; 4];
         if steps_f64 {
-            let mut c =
-                FlightController::<f64>::init(vehicle::seed_config(45.35).unwrap(), &mission)
-                    .unwrap();
+            let mut c = FlightController::<f64>::init(
+                vehicle::flight_config(&params, 45.35).unwrap(),
+                &mission,
+            )
+            .unwrap();
             for f in &frames {
                 modes[c.step(f).command.mode as usize] += 1;
             }
         } else {
-            let mut c =
-                FlightController::<f32>::init(vehicle::seed_config(45.35).unwrap(), &mission)
-                    .unwrap();
+            let mut c = FlightController::<f32>::init(
+                vehicle::flight_config(&params, 45.35).unwrap(),
+                &mission,
+            )
+            .unwrap();
             for f in &frames {
                 modes[c.step(f).command.mode as usize] += 1;
             }

@@ -15,14 +15,19 @@ use fcs_core::model::{
     Controls, RigidAircraft, RigidBodyState, forces_and_moments, rigid_body_rates,
 };
 use fcs_core::shape::{Extrapolation, GeometryError, HalfWing, WingGeometry};
-use fcs_core::vehicle::{
-    self, FlightConfig, FlightController, MASS_COUNT, NODE_COUNT, STATION_COUNT, SeedController,
-};
+use fcs_core::vehicle::{self, FlightConfig, FlightController};
 use hal::messages::validity;
 use hal::{ActuatorCommand, ControllerMode, MissionUpload, PathSpec, SensorFrame, TurnDirection};
 use nalgebra::Vector3;
 
 const DT_S: f64 = 0.05;
+
+/// The seed vehicle's counts: stations, nodes, mass bodies (nodes and payload), strips.
+const STATION_COUNT: usize = 24;
+const NODE_COUNT: usize = 25;
+const MASS_COUNT: usize = 26;
+/// The smallest controller that flies the seed vehicle.
+type SeedController<T> = Controller<T, STATION_COUNT, NODE_COUNT, MASS_COUNT, 24>;
 
 /// Tiny deterministic sensor jitter so the stuck-value checks see a live sensor.
 fn jitter(k: u64, j: usize) -> f64 {
@@ -138,7 +143,7 @@ impl Loop {
     /// The seed vehicle in the flight controller, in trimmed level flight along +Y at the
     /// origin; `mission` with its altitude given relative to the initial cg altitude.
     fn new(payload_kg: f64, mission: MissionUpload, climb_m: f64) -> Self {
-        let cfg = vehicle::seed_config::<f64>(payload_kg).unwrap();
+        let cfg = support::seed_config::<f64>(payload_kg);
         Self::with_config(cfg, payload_kg, mission, climb_m)
     }
 }
@@ -220,7 +225,7 @@ fn line_mission() -> MissionUpload {
 
 #[test]
 fn at_trim_with_zero_errors_the_commands_equal_the_trim() {
-    let mut l = Loop::new(vehicle::PAYLOAD_LIGHT_KG, line_mission(), 0.0);
+    let mut l = Loop::new(support::PAYLOAD_LIGHT_KG, line_mission(), 0.0);
     let trim = *l.ctl.last_ndi();
     let h0 = l.state.position_i_m.z;
     let mut normal_steps = 0;
@@ -249,7 +254,7 @@ fn at_trim_with_zero_errors_the_commands_equal_the_trim() {
 
 #[test]
 fn climb_follows_the_first_order_altitude_law() {
-    let mut l = Loop::new(vehicle::PAYLOAD_LIGHT_KG, line_mission(), 12.19);
+    let mut l = Loop::new(support::PAYLOAD_LIGHT_KG, line_mission(), 12.19);
     let h0 = l.state.position_i_m.z;
     let mut t_normal = None;
     let mut worst: f64 = 0.0;
@@ -281,7 +286,7 @@ fn a_6096_m_circle_is_captured() {
         path: PathSpec::circle([6096.0, 0.0], 6096.0, TurnDirection::Clockwise),
         ..MissionUpload::default()
     };
-    let mut l = Loop::new(vehicle::PAYLOAD_LIGHT_KG, mission, 0.0);
+    let mut l = Loop::new(support::PAYLOAD_LIGHT_KG, mission, 0.0);
     let h0 = l.state.position_i_m.z;
     let mut last = (0.0, 0.0);
     for _ in 0..(900.0 / DT_S) as u64 {
@@ -307,9 +312,9 @@ fn a_local_gnss_origin_changes_nothing_but_round_off() {
         path: PathSpec::circle([6096.0, 0.0], 6096.0, TurnDirection::Clockwise),
         ..MissionUpload::default()
     };
-    let mut a = Loop::new(vehicle::PAYLOAD_LIGHT_KG, mission, 0.0);
-    let mut b = Loop::new(vehicle::PAYLOAD_LIGHT_KG, mission, 0.0);
-    let mut cfg = vehicle::seed_config::<f64>(vehicle::PAYLOAD_LIGHT_KG).unwrap();
+    let mut a = Loop::new(support::PAYLOAD_LIGHT_KG, mission, 0.0);
+    let mut b = Loop::new(support::PAYLOAD_LIGHT_KG, mission, 0.0);
+    let mut cfg = support::seed_config::<f64>(support::PAYLOAD_LIGHT_KG);
     cfg.gnss_origin_i_m = [3000.0, -2000.0, 50.0];
     let m = *a.ctl.mission();
     b.ctl = FlightController::<f64>::init(cfg, &m).unwrap();
@@ -348,10 +353,10 @@ fn flight_capacities_fly_the_seed_vehicle_bit_for_bit_like_exact_capacities() {
         path: PathSpec::circle([3048.0, 0.0], 3048.0, TurnDirection::Clockwise),
         ..MissionUpload::default()
     };
-    let payload = vehicle::PAYLOAD_HEAVY_KG;
+    let payload = support::PAYLOAD_HEAVY_KG;
     let mut l = Loop::new(payload, mission, 5.0);
     let cfg =
-        vehicle::seed_config_with_capacity::<f64, STATION_COUNT, NODE_COUNT, MASS_COUNT>(payload)
+        support::seed_config_with_capacity::<f64, STATION_COUNT, NODE_COUNT, MASS_COUNT>(payload)
             .unwrap();
     let mut exact = SeedController::<f64>::init(cfg, l.ctl.mission()).unwrap();
     assert_eq!(
@@ -370,9 +375,9 @@ fn flight_capacities_fly_the_seed_vehicle_bit_for_bit_like_exact_capacities() {
         path: PathSpec::circle([3048.0, 0.0], 3048.0, TurnDirection::Clockwise),
         ..MissionUpload::default()
     };
-    let big = vehicle::seed_config::<f32>(45.35).unwrap();
+    let big = support::seed_config::<f32>(45.35);
     let small =
-        vehicle::seed_config_with_capacity::<f32, STATION_COUNT, NODE_COUNT, MASS_COUNT>(45.35)
+        support::seed_config_with_capacity::<f32, STATION_COUNT, NODE_COUNT, MASS_COUNT>(45.35)
             .unwrap();
     let mut a = FlightController::<f32>::init(big, &mission).unwrap();
     let mut b = SeedController::<f32>::init(small, &mission).unwrap();
@@ -391,17 +396,17 @@ fn uniform_wing_config(
     station_every: usize,
     payload_kg: f64,
 ) -> Result<FlightConfig<f64>, ConfigError> {
-    let half_span = vehicle::HALF_SPAN_M;
+    let seed = support::seed_params();
+    let half_span = seed.right.tip_abs_arc_length_m;
+    let kink = seed.right.kinks[0];
     let h = 2.0 * half_span / elements as f64;
     let nodes: Vec<f64> = (0..=elements).map(|i| -half_span + h * i as f64).collect();
     let stations: Vec<f64> = (0..elements)
         .step_by(station_every)
         .map(|i| -half_span + h * (i as f64 + 0.5))
         .collect();
-    let half = HalfWing::straight_with_kinks(
-        half_span,
-        &[(vehicle::KINK_ABS_ARC_LENGTH_M, vehicle::DIHEDRAL_RAD)],
-    );
+    let half =
+        HalfWing::straight_with_kinks(half_span, &[(kink.abs_arc_length_m, kink.dihedral_rad)]);
     let geometry = WingGeometry::new(
         half,
         half,
@@ -415,8 +420,8 @@ fn uniform_wing_config(
     let mut mass = MassModel::default();
     mass.add_beam(
         &nodes,
-        vehicle::MASS_PER_LENGTH_KG_M,
-        vehicle::SECTION_INERTIA_KG_M,
+        seed.section.mass_per_length_kg_m,
+        seed.section.inertia_per_length_b_kg_m,
     )
     .map_err(ConfigError::Mass)?;
     let centre = elements / 2;
@@ -428,7 +433,7 @@ fn uniform_wing_config(
         })
         .map_err(ConfigError::Mass)?;
     let (e1, e2) = (elements / 6, elements / 3);
-    let mut cfg = vehicle::seed_config::<f64>(payload_kg)?;
+    let mut cfg = support::seed_config_with_capacity(payload_kg)?;
     cfg.geometry = geometry;
     cfg.mass = mass;
     cfg.payload_body = payload_body;
@@ -441,8 +446,8 @@ fn wings_of_other_discretisations_fly_a_level_trim() {
     // 12 elements with a station at each midpoint, and 48 elements (the strip capacity) with a
     // station at every other midpoint: both trim, reach Normal and hold altitude.
     for (elements, every) in [(12, 1), (48, 2)] {
-        let cfg = uniform_wing_config(elements, every, vehicle::PAYLOAD_LIGHT_KG).unwrap();
-        let mut l: Loop = Loop::with_config(cfg, vehicle::PAYLOAD_LIGHT_KG, line_mission(), 0.0);
+        let cfg = uniform_wing_config(elements, every, support::PAYLOAD_LIGHT_KG).unwrap();
+        let mut l: Loop = Loop::with_config(cfg, support::PAYLOAD_LIGHT_KG, line_mission(), 0.0);
         assert_eq!(l.ctl.aircraft().strip_count, elements);
         let h0 = l.state.position_i_m.z;
         let mut normal = 0;
@@ -497,11 +502,11 @@ fn counts_beyond_the_capacities_or_the_frame_are_refused() {
     );
     // The seed vehicle does not fit smaller capacities.
     assert!(matches!(
-        vehicle::seed_config_with_capacity::<f64, 23, 25, 26>(45.35),
+        support::seed_config_with_capacity::<f64, 23, 25, 26>(45.35),
         Err(ConfigError::Geometry(GeometryError::BadSize))
     ));
     assert!(matches!(
-        vehicle::seed_config_with_capacity::<f64, 24, 25, 25>(45.35),
+        support::seed_config_with_capacity::<f64, 24, 25, 25>(45.35),
         Err(ConfigError::Mass(_))
     ));
 }

@@ -4,7 +4,7 @@
 
 mod support;
 
-use fcs_core::vehicle::{self, FlightController};
+use fcs_core::vehicle::FlightController;
 use hal::{ActuatorCommand, ControllerMode, MissionUpload, PathSpec, SensorFrame, TurnDirection};
 use proptest::prelude::*;
 use std::sync::OnceLock;
@@ -21,7 +21,7 @@ fn flying() -> &'static (FlightController<f32>, u64) {
             path: PathSpec::circle([3048.0, 0.0], 3048.0, TurnDirection::Clockwise),
             ..MissionUpload::default()
         };
-        let cfg = vehicle::seed_config::<f32>(45.35).unwrap();
+        let cfg = support::seed_config::<f32>(45.35);
         let mut c = FlightController::<f32>::init(cfg, &mission).unwrap();
         let mut k = 0;
         while k < 80 {

@@ -19,6 +19,7 @@
 use crate::messages::{
     ActuatorCommand, BoardReport, CONTRACT_VERSION, MissionUpload, SensorFrame, Telemetry,
 };
+use crate::params::VehicleParams;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
@@ -29,9 +30,9 @@ const WIRE_CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
 const HEADER_LEN: usize = 2;
 /// CRC trailer length.
 const CRC_LEN: usize = 4;
-/// Largest postcard body of any message (the largest, [`SensorFrame`], is about 900 bytes; a
+/// Largest postcard body of any message (the largest, [`VehicleParams`], is about 1.7 KB; a
 /// test checks every message's worst case against this bound).
-pub const MAX_BODY_LEN: usize = 1024;
+pub const MAX_BODY_LEN: usize = 2048;
 /// Largest unstuffed frame: header, body, CRC.
 pub const MAX_RAW_LEN: usize = HEADER_LEN + MAX_BODY_LEN + CRC_LEN;
 /// Largest frame on the wire, including COBS overhead and the 0x00 delimiter.
@@ -51,6 +52,8 @@ pub enum MessageKind {
     Telemetry = 4,
     /// [`BoardReport`].
     BoardReport = 5,
+    /// [`VehicleParams`].
+    VehicleParams = 6,
 }
 
 impl MessageKind {
@@ -62,6 +65,7 @@ impl MessageKind {
             3 => Some(Self::MissionUpload),
             4 => Some(Self::Telemetry),
             5 => Some(Self::BoardReport),
+            6 => Some(Self::VehicleParams),
             _ => None,
         }
     }
@@ -88,6 +92,9 @@ impl WireMessage for Telemetry {
 impl WireMessage for BoardReport {
     const KIND: MessageKind = MessageKind::BoardReport;
 }
+impl WireMessage for VehicleParams {
+    const KIND: MessageKind = MessageKind::VehicleParams;
+}
 
 /// Any message, as decoded from a frame of unknown kind.
 // No heap in no_std: the enum is as large as its largest variant by design.
@@ -104,6 +111,8 @@ pub enum AnyMessage {
     Telemetry(Telemetry),
     /// A flight computer's executive report.
     BoardReport(BoardReport),
+    /// A vehicle parameter set.
+    VehicleParams(VehicleParams),
 }
 
 /// Why a message could not be encoded.
@@ -262,6 +271,7 @@ pub fn decode_any(frame: &[u8]) -> Result<AnyMessage, DecodeError> {
         Some(MessageKind::MissionUpload) => decode_body(body).map(AnyMessage::MissionUpload),
         Some(MessageKind::Telemetry) => decode_body(body).map(AnyMessage::Telemetry),
         Some(MessageKind::BoardReport) => decode_body(body).map(AnyMessage::BoardReport),
+        Some(MessageKind::VehicleParams) => decode_body(body).map(AnyMessage::VehicleParams),
         None => Err(DecodeError::UnknownKind { received: kind }),
     }
 }

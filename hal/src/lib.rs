@@ -36,6 +36,8 @@ extern crate std;
 pub mod codec;
 #[cfg_attr(feature = "host", allow(unsafe_code))]
 pub mod messages;
+#[cfg_attr(feature = "host", allow(unsafe_code))]
+pub mod params;
 pub mod sequence;
 pub mod serial;
 pub mod traits;
@@ -47,3 +49,4 @@ pub use messages::{
     MAX_STRAIN_STATIONS, MAX_WAYPOINTS, MissionUpload, PathKind, PathSpec, RootImu, SensorFrame,
     StrainArray, Telemetry, TurnDirection,
 };
+pub use params::{PARAMS_FORMAT_VERSION, ParamsError, VehicleParams};

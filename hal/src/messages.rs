@@ -369,6 +369,9 @@ pub struct Telemetry {
     pub newton_residual_n: f32,
     /// Wall-clock duration of the controller step as measured by the flight software (ns).
     pub step_duration_ns: u32,
+    /// CRC of the vehicle parameter set flown ([`crate::VehicleParams::crc32`]); 0 while
+    /// unconfigured.
+    pub params_crc32: u32,
 }
 
 /// What the executive of a flight computer (a PIL board or flight hardware) is doing.
@@ -380,8 +383,13 @@ pub struct Telemetry {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[repr(C)]
 pub enum BoardState {
-    /// Up, waiting for the first mission (the controller is initialised with it).
+    /// Up, holding no valid vehicle parameter set: flies nothing, answers frames in Standby.
     #[default]
+    Unconfigured,
+    /// The last parameter set was refused (`refusal_code`); still unconfigured.
+    ParamsRefused,
+    /// Holding a valid parameter set, waiting for the first mission (the controller is
+    /// initialised with it).
     WaitingForMission,
     /// The controller is initialised and answers every sensor frame.
     Running,
@@ -592,6 +600,7 @@ impl Telemetry {
         newton_iterations: 0,
         newton_residual_n: 0.0,
         step_duration_ns: 0,
+        params_crc32: 0,
     };
 }
 

@@ -4,6 +4,7 @@
 
 use crate::codec::{self, AnyMessage, DecodeError, FrameReceiver, MAX_FRAME_LEN, WireMessage};
 use crate::messages::{ActuatorCommand, BoardReport, MissionUpload, SensorFrame, Telemetry};
+use crate::params::VehicleParams;
 use crate::traits::{ActuatorSink, GroundLink, MonotonicClock, SensorSource};
 
 /// A non-blocking byte stream.
@@ -52,6 +53,7 @@ pub struct SerialLink<S, C> {
     mission: Option<MissionUpload>,
     telemetry: Option<Telemetry>,
     board: Option<BoardReport>,
+    params: Option<VehicleParams>,
     /// Statistics since creation.
     pub stats: LinkStats,
 }
@@ -74,6 +76,7 @@ impl<S: ByteStream, C: MonotonicClock> SerialLink<S, C> {
             mission: None,
             telemetry: None,
             board: None,
+            params: None,
             stats: LinkStats::default(),
         }
     }
@@ -100,6 +103,7 @@ impl<S: ByteStream, C: MonotonicClock> SerialLink<S, C> {
                         AnyMessage::MissionUpload(m) => put(&mut self.mission, m, ow),
                         AnyMessage::Telemetry(m) => put(&mut self.telemetry, m, ow),
                         AnyMessage::BoardReport(m) => put(&mut self.board, m, ow),
+                        AnyMessage::VehicleParams(m) => put(&mut self.params, m, ow),
                     }
                 }
                 Some(Err(e)) => {
@@ -132,6 +136,14 @@ impl<S: ByteStream, C: MonotonicClock> SerialLink<S, C> {
     pub fn try_recv_board_report(&mut self) -> Result<Option<BoardReport>, LinkError<S::Error>> {
         self.poll()?;
         Ok(self.board.take())
+    }
+
+    /// Take a received vehicle parameter set (flight-computer side of the link).
+    pub fn try_recv_vehicle_params(
+        &mut self,
+    ) -> Result<Option<VehicleParams>, LinkError<S::Error>> {
+        self.poll()?;
+        Ok(self.params.take())
     }
 
     /// Take received telemetry (ground side of the link).

@@ -136,6 +136,7 @@ impl Filler<'_> {
             newton_iterations: self.u32(),
             newton_residual_n: self.f32(),
             step_duration_ns: self.u32(),
+            params_crc32: self.u32(),
         }
     }
 }
@@ -359,4 +360,33 @@ fn worst_case_bodies_fit_the_declared_bounds() {
         "sensor frame {} bytes",
         sensor.len()
     );
+}
+
+#[test]
+fn the_largest_parameter_set_fits_a_frame_and_round_trips() {
+    use hal::params::{MAX_PARAM_KINKS, MAX_PARAM_POINT_MASSES, VehicleParams};
+    // Every integer at its longest varint, every float at full width.
+    let mut p = VehicleParams::EMPTY;
+    p.format_version = u16::MAX;
+    p.crc32 = u32::MAX;
+    for h in [&mut p.left, &mut p.right] {
+        h.kink_count = u32::MAX;
+        h.tip_abs_arc_length_m = 1.0;
+        for k in h.kinks.iter_mut().take(MAX_PARAM_KINKS) {
+            k.dihedral_rad = 0.1;
+        }
+    }
+    p.node_count = u32::MAX;
+    p.station_count = u32::MAX;
+    p.engine_node = [u32::MAX; 5];
+    p.payload_node = u32::MAX;
+    p.point_mass_count = u32::MAX;
+    for m in p.point_masses.iter_mut().take(MAX_PARAM_POINT_MASSES) {
+        m.node = u32::MAX;
+    }
+    let frame = encode_vec(&p);
+    assert!(frame.len() <= MAX_FRAME_LEN, "{} bytes", frame.len());
+    let mut rx = FrameReceiver::new();
+    let got: Vec<_> = frame.iter().filter_map(|b| rx.push(*b)).collect();
+    assert_eq!(got, vec![Ok(AnyMessage::VehicleParams(p))]);
 }

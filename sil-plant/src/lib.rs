@@ -8,6 +8,7 @@ pub mod actuators;
 pub mod aero;
 pub mod beam;
 pub mod flight;
+pub mod onboard_params;
 pub mod sensors;
 pub mod stability;
 pub mod strict_toml;

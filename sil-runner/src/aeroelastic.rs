@@ -14,9 +14,10 @@
 //!   difference to the Buckens mean axis is the trimmed shape's rigid offset, constant in
 //!   level flight;
 //! - sensors: the vehicle file's `[sensors]` if it has one, otherwise the strain stations of the
-//!   flight software's configuration (`fcs_core::vehicle::station_arc_lengths`) with the
+//!   flight software's parameter set (`hal::VehicleParams::stations`) with the
 //!   scenario's `[sensors]` noise.
 
+use crate::onboard::Vehicle;
 use crate::plant::{Plant, PlantFault, Truth};
 use crate::scenario::SensorsFile;
 use hal::{ActuatorCommand, SensorFrame};
@@ -31,8 +32,6 @@ use sil_plant::flight::loads::ControlInputs;
 use sil_plant::flight::model::{AeroOptions, AircraftModel, c_bi_from_euler_312};
 use sil_plant::flight::trim::{TrimResult, TrimSettings, trim};
 use sil_plant::sensors::{PlantSnapshot, SensorSuite, SensorsConfig, euler_312_from_dcm};
-use sil_plant::vehicle_file::VehicleFile;
-use std::path::Path;
 
 /// Name recorded in `summary.json` for the flexible plant.
 pub const FLEXIBLE_NAME: &str = "aeroelastic-flexible";
@@ -54,15 +53,15 @@ pub struct FlexiblePlant {
 
 /// Sensor configuration: the vehicle's own, or the flight software's stations with the
 /// scenario's noise.
-fn sensors_config(vehicle: &VehicleFile, noise: &SensorsFile) -> SensorsConfig {
-    if let Some(c) = &vehicle.sensors {
+fn sensors_config(vehicle: &Vehicle, noise: &SensorsFile) -> SensorsConfig {
+    if let Some(c) = &vehicle.file.sensors {
         return c.clone();
     }
     let mut c = SensorsConfig {
         seed: noise.seed,
         ..SensorsConfig::default()
     };
-    c.strain.stations_m = fcs_core::vehicle::station_arc_lengths::<f64>().to_vec();
+    c.strain.stations_m = vehicle.params.stations().to_vec();
     c.strain.curvature_noise_std_per_m = [noise.curvature_noise_per_m; 3];
     c.imu_rate.noise_std_rad_s = [noise.gyro_noise_rad_s; 3];
     c.imu_accel.noise_std_m_s2 = [noise.accel_noise_m_s2; 3];
@@ -100,15 +99,13 @@ struct Common {
 }
 
 fn common(
-    vehicle_path: &Path,
+    vehicle: &Vehicle,
     payload_kg: f64,
     speed_m_s: f64,
     noise: &SensorsFile,
 ) -> Result<Common, PlantFault> {
-    let vehicle = VehicleFile::load(vehicle_path)
-        .map_err(setup)?
-        .with_payload_kg(payload_kg);
-    let model = AircraftModel::from_vehicle(&vehicle, &AeroOptions::default()).map_err(setup)?;
+    let file = vehicle.file.clone().with_payload_kg(payload_kg);
+    let model = AircraftModel::from_vehicle(&file, &AeroOptions::default()).map_err(setup)?;
     let settings = TrimSettings {
         speed_m_s,
         ..TrimSettings::default()
@@ -117,7 +114,7 @@ fn common(
     if !trim.converged {
         return Err(setup("trim did not converge"));
     }
-    let act_cfg: ActuatorsConfig = vehicle.actuators.clone().unwrap_or_default();
+    let act_cfg: ActuatorsConfig = file.actuators.clone().unwrap_or_default();
     let mut actuators =
         Actuators::new(&act_cfg).map_err(|e| setup(format!("[actuators]: {e:?}")))?;
     actuators.reset(&ActuatorState {
@@ -209,7 +206,7 @@ impl FlexiblePlant {
     /// its root at `root_position_i_m`, ground heading `heading_rad` (χ; ψ = −χ), level.
     #[allow(clippy::too_many_arguments)]
     pub fn trimmed(
-        vehicle_path: &Path,
+        vehicle: &Vehicle,
         payload_kg: f64,
         speed_m_s: f64,
         root_position_i_m: [f64; 3],
@@ -223,7 +220,7 @@ impl FlexiblePlant {
             trim: tr,
             actuators,
             sensors,
-        } = common(vehicle_path, payload_kg, speed_m_s, noise)?;
+        } = common(vehicle, payload_kg, speed_m_s, noise)?;
         let flight = InitialFlight {
             root_position_i_m: Vector3::from(root_position_i_m),
             root_euler_312_rad: [-heading_rad, tr.alpha_rad, 0.0],
@@ -345,7 +342,7 @@ impl DeformedPlant {
     /// shape, and places it with its root at `root_position_i_m`, ground heading `heading_rad`.
     #[allow(clippy::too_many_arguments)]
     pub fn trimmed(
-        vehicle_path: &Path,
+        vehicle: &Vehicle,
         payload_kg: f64,
         speed_m_s: f64,
         root_position_i_m: [f64; 3],
@@ -359,7 +356,7 @@ impl DeformedPlant {
             trim: tr,
             actuators,
             sensors,
-        } = common(vehicle_path, payload_kg, speed_m_s, noise)?;
+        } = common(vehicle, payload_kg, speed_m_s, noise)?;
         let aircraft = DeformedAircraft::from_trim(&model, &tr);
         let mut state = aircraft.initial_state(&tr);
         // Trim root frame C1(α) at heading +Y; the scenario's heading χ adds ψ = −χ.

@@ -162,8 +162,8 @@ fn main() -> ExitCode {
             let mut failed = false;
             for path in &scenarios {
                 match Scenario::load(path) {
-                    Ok(s) => match sil_runner::onboard::check_vehicle(&s) {
-                        Ok(()) => println!(
+                    Ok(s) => match sil_runner::onboard::load_vehicle(&s) {
+                        Ok(_) => println!(
                             "{}: ok — {} (plant {}, mode {}, {} s)",
                             path.display(),
                             s.title,

@@ -19,7 +19,9 @@ use crate::link::{Answer, ControllerLink, LostCause};
 use crate::run::{Precision, RunError, RunOptions, Summary};
 use crate::scenario::Scenario;
 use hal::codec::{self, AnyMessage, FrameReceiver, MAX_FRAME_LEN, WireMessage};
-use hal::{ActuatorCommand, BoardReport, BoardState, MissionUpload, SensorFrame, Telemetry};
+use hal::{
+    ActuatorCommand, BoardReport, BoardState, MissionUpload, SensorFrame, Telemetry, VehicleParams,
+};
 use serde::{Deserialize, Serialize};
 use std::io::{Read, Write};
 use std::os::unix::process::CommandExt;
@@ -203,7 +205,7 @@ pub fn run(scenario: &Scenario, name: &str, options: &RunOptions) -> Result<Summ
         options.board,
         &firmware,
         &options.out_dir,
-        &prep.mission,
+        (&prep.vehicle.params, &prep.mission),
         guard,
         faults,
     )?;
@@ -357,14 +359,15 @@ pub fn check_faults(faults: &Faults) -> Result<FcsFaults, RunError> {
 }
 
 impl PilLink {
-    /// Start the emulator with `firmware`, initialise the flight software with `mission` and
-    /// wait for it to report ready (`guard`: wall-clock bound on any wait). The emulator's
-    /// stderr goes to `out_dir/qemu.log`.
+    /// Start the emulator with `firmware`, configure the flight software with the vehicle
+    /// parameter set, initialise it with the mission and wait for it to report ready
+    /// (`guard`: wall-clock bound on any wait). The emulator's stderr goes to
+    /// `out_dir/qemu.log`.
     pub fn start(
         board: Board,
         firmware: &Path,
         out_dir: &Path,
-        mission: &MissionUpload,
+        (params, mission): (&VehicleParams, &MissionUpload),
         guard: Duration,
         faults: FcsFaults,
     ) -> Result<Self, RunError> {
@@ -446,6 +449,8 @@ impl PilLink {
             faults,
             stopped: false,
         };
+        link.send(params)
+            .map_err(|e| RunError::Setup(format!("sending the parameter set to the board: {e}")))?;
         link.send(mission)
             .map_err(|e| RunError::Setup(format!("sending the mission to the board: {e}")))?;
         // Start-up (emulator launch, reset, the controller's init) has its own bound: a short
@@ -465,7 +470,16 @@ impl PilLink {
                             r.refusal_code
                         )));
                     }
-                    BoardState::WaitingForMission => {}
+                    BoardState::ParamsRefused => {
+                        return Err(RunError::Setup(format!(
+                            "the flight software on {} refused the vehicle parameter set: {} \
+                             (code {})",
+                            board.machine(),
+                            fcs_core::controller::ConfigError::describe_code(r.refusal_code),
+                            r.refusal_code
+                        )));
+                    }
+                    BoardState::WaitingForMission | BoardState::Unconfigured => {}
                 },
                 Ok(_) => {}
                 Err(cause) => {

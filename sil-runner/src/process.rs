@@ -542,7 +542,7 @@ pub fn run_processes(
     options: &RunOptions,
 ) -> Result<Summary, RunError> {
     let prep = prepare(scenario, options)?;
-    let (mission, steps) = (prep.mission, prep.steps);
+    let (mission, steps, params) = (prep.mission, prep.steps, prep.vehicle.params);
     drop(prep);
     let out = options.out_dir.clone();
     std::fs::create_dir_all(&out)?;
@@ -654,7 +654,11 @@ pub fn run_processes(
         }
         if !mission_sent && runner.telemetry_publisher_count() >= 1 {
             let _ = runner.try_recv_telemetry();
-            match runner.upload_mission(&mission) {
+            // The parameter set first: the flight software configures itself with it.
+            match runner
+                .upload_params(&params)
+                .and_then(|_| runner.upload_mission(&mission))
+            {
                 Ok(_) => mission_sent = true,
                 Err(e) => {
                     transport_error.get_or_insert(format!("mission upload: {e}"));
@@ -852,24 +856,47 @@ fn fcs_generic<T: Real>(
         pinning,
         ..FcsReport::default()
     };
-    // The mission first: the controller is initialised with it.
-    let mission = if mission_from_config {
-        mission_of(cfg)
+    // The vehicle parameter set, then the mission: the controller is configured with the one
+    // and initialised with the other.
+    let (params, mission) = if mission_from_config {
+        let vehicle = crate::onboard::load_vehicle(&cfg.scenario).map_err(|e| e.to_string())?;
+        (vehicle.params, mission_of(cfg))
     } else {
         let t0 = Instant::now();
+        let mut params = None;
         loop {
-            if let Some(m) = ep.try_recv_mission().map_err(|e| e.to_string())? {
-                break m;
+            if params.is_none() {
+                params = ep.try_recv_vehicle_params().map_err(|e| e.to_string())?;
+            }
+            if let Some(p) = params
+                && let Some(m) = ep.try_recv_mission().map_err(|e| e.to_string())?
+            {
+                break (p, m);
             }
             if t0.elapsed() > STARTUP_GUARD {
-                return Err(format!("no mission within {STARTUP_GUARD:?}"));
+                return Err(format!(
+                    "no {} within {STARTUP_GUARD:?}",
+                    if params.is_none() {
+                        "vehicle parameter set"
+                    } else {
+                        "mission"
+                    }
+                ));
             }
             std::thread::sleep(Duration::from_millis(1));
         }
     };
+    params.check().map_err(|e| {
+        format!(
+            "vehicle parameter set refused (code {}): {}",
+            fcs_core::controller::ConfigError::Params(e).code(),
+            e.describe()
+        )
+    })?;
     report.missions += 1;
     let mut mission_id = mission.mission_id;
-    let mut ctl = init_controller::<T>(&cfg.scenario, &mission).map_err(|e| e.to_string())?;
+    let mut ctl =
+        init_controller::<T>(&params, &cfg.scenario, &mission).map_err(|e| e.to_string())?;
     let out = cfg.options.out_dir.clone();
     let mut last: Option<u32> = None;
     let mut seen_plant = false;

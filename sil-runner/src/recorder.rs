@@ -4,7 +4,6 @@
 //! scenario gives byte-identical files. Numbers use Rust's shortest round-trip formatting.
 
 use crate::plant::Truth;
-use fcs_core::vehicle::STATION_COUNT;
 use hal::{ActuatorCommand, ControllerMode, SensorFrame, Telemetry};
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -120,7 +119,7 @@ pub fn telemetry_header() -> Vec<String> {
 }
 
 /// Column names of `sensors.csv`.
-pub fn sensors_header() -> Vec<String> {
+pub fn sensors_header(stations: usize) -> Vec<String> {
     let mut h: Vec<String> = [
         "time_s",
         "seq",
@@ -148,7 +147,7 @@ pub fn sensors_header() -> Vec<String> {
     .iter()
     .map(|s| s.to_string())
     .collect();
-    for j in 0..STATION_COUNT {
+    for j in 0..stations {
         for c in 1..=3 {
             h.push(format!("kappa{c}_s{j:02}_b_per_m"));
         }
@@ -191,6 +190,8 @@ pub struct Recorder {
     commands: BufWriter<File>,
     telemetry: BufWriter<File>,
     sensors: BufWriter<File>,
+    /// Strain stations logged per row.
+    stations: usize,
     line: String,
 }
 
@@ -208,13 +209,15 @@ fn push<T: std::fmt::Display>(s: &mut String, x: T) {
 }
 
 impl Recorder {
-    /// Create (truncate) the four files in `dir` and write their header rows.
-    pub fn create(dir: &Path) -> std::io::Result<Self> {
+    /// Create (truncate) the four files in `dir` and write their header rows; the sensor log
+    /// has the curvatures of `stations` strain stations.
+    pub fn create(dir: &Path, stations: usize) -> std::io::Result<Self> {
         Ok(Self {
             truth: open(dir, "truth.csv", &truth_header())?,
             commands: open(dir, "commands.csv", &commands_header())?,
             telemetry: open(dir, "telemetry.csv", &telemetry_header())?,
-            sensors: open(dir, "sensors.csv", &sensors_header())?,
+            sensors: open(dir, "sensors.csv", &sensors_header(stations))?,
+            stations,
             line: String::with_capacity(4096),
         })
     }
@@ -346,7 +349,7 @@ impl Recorder {
         push(l, frame.air.airspeed_m_s);
         push(l, frame.air.alpha_rad);
         push(l, frame.air.beta_rad);
-        for k in frame.strain.curvature_b_per_m.iter().take(STATION_COUNT) {
+        for k in frame.strain.curvature_b_per_m.iter().take(self.stations) {
             for v in k {
                 push(l, v);
             }
@@ -372,7 +375,7 @@ mod tests {
             truth_header(),
             commands_header(),
             telemetry_header(),
-            sensors_header(),
+            sensors_header(24),
         ] {
             let mut s = h.clone();
             s.sort();
@@ -380,6 +383,6 @@ mod tests {
             assert_eq!(s.len(), h.len());
             assert_eq!(h[0], "time_s");
         }
-        assert_eq!(sensors_header().len(), 22 + 3 * STATION_COUNT);
+        assert_eq!(sensors_header(24).len(), 22 + 3 * 24);
     }
 }

@@ -27,6 +27,7 @@ use crate::scenario::{Mode, PathType, Scenario, Structure};
 use crate::standin::{SensorNoise, StandinPlant};
 use fcs_core::Real;
 use fcs_core::vehicle::{self, FlightController};
+use hal::VehicleParams;
 use hal::messages::command_flags;
 use hal::{MissionUpload, Telemetry};
 use serde::{Deserialize, Serialize};
@@ -373,9 +374,6 @@ pub struct Summary {
     pub target: Option<crate::pil::TargetReport>,
 }
 
-/// The supported vehicle file.
-pub const SEED_VEHICLE: &str = "vehicles/flying-wing.toml";
-
 /// Run `scenario` (named `name`, for the summary) with `options`; writes the outputs into
 /// `options.out_dir` and returns the summary (also written as `summary.json`).
 pub fn run_scenario(
@@ -399,18 +397,25 @@ fn run_inprocess<T: Real>(
     options: &RunOptions,
 ) -> Result<Summary, RunError> {
     let mut prep = prepare(scenario, options)?;
-    let ctl = init_controller::<T>(scenario, &prep.mission)?;
+    let ctl = init_controller::<T>(&prep.vehicle.params, scenario, &prep.mission)?;
     let mut link = InprocessLink::new(ctl);
     fly(scenario, name, options, &mut prep, &mut link)
 }
 
-/// The flight controller as the flight software initialises it for `mission`.
+/// The flight controller as the flight software initialises it for the vehicle `params` and
+/// `mission`.
 pub fn init_controller<T: Real>(
+    params: &VehicleParams,
     scenario: &Scenario,
     mission: &MissionUpload,
 ) -> Result<FlightController<T>, RunError> {
-    let mut cfg = vehicle::seed_config::<T>(T::cast_f64(scenario.payload_kg))
-        .map_err(|e| RunError::Setup(format!("seed config: {e:?}")))?;
+    let mut cfg = vehicle::flight_config::<T>(params, T::cast_f32(mission.payload_mass_kg))
+        .map_err(|e| {
+            RunError::Setup(format!(
+                "flight-software configuration refused ({e:?}): {}",
+                fcs_core::controller::ConfigError::describe_code(e.code())
+            ))
+        })?;
     if let Some(tau_s) = scenario.controller.mass_estimation_time_constant_s {
         cfg.mass_estimator.time_constant_s = T::cast_f64(tau_s);
     }
@@ -462,6 +467,8 @@ fn circle_of(s: &Scenario) -> Option<([f64; 2], f64)> {
 /// A scenario made ready to fly: the plant at its initial state, the mission to upload, and the
 /// step schedule. Built identically by the runner (for the mission) and the plant process.
 pub struct Prepared {
+    /// The vehicle: its file and the flight software's parameter set.
+    pub vehicle: crate::onboard::Vehicle,
     /// The plant at t = 0.
     pub plant: Box<dyn Plant>,
     /// The mission uploaded before the first frame (mission id 1, h_c of the cg).
@@ -480,13 +487,7 @@ pub struct Prepared {
 
 /// Check what the plant and controller can fly, build the plant and the initial mission.
 pub fn prepare(scenario: &Scenario, options: &RunOptions) -> Result<Prepared, RunError> {
-    crate::onboard::check_vehicle(scenario)?;
-    if (scenario.air_density_kg_m3 - 1.225).abs() > 1e-9 {
-        return Err(RunError::Unsupported {
-            key: "air_density_kg_m3".into(),
-            message: "the stand-in plant and the seed controller fly sea level (1.225) only".into(),
-        });
-    }
+    let vehicle = crate::onboard::load_vehicle(scenario)?;
     let end_time_s = options.end_time_s.unwrap_or(scenario.end_time_s);
     if !(end_time_s.is_finite() && end_time_s > 0.0) {
         return Err(RunError::Unsupported {
@@ -510,6 +511,7 @@ pub fn prepare(scenario: &Scenario, options: &RunOptions) -> Result<Prepared, Ru
     let plant: Box<dyn Plant> = match options.plant {
         PlantKind::Standin => Box::new(
             StandinPlant::trimmed(
+                &vehicle.params,
                 scenario.payload_kg,
                 scenario.initial.speed_m_s,
                 scenario.initial.position_i_m,
@@ -522,8 +524,8 @@ pub fn prepare(scenario: &Scenario, options: &RunOptions) -> Result<Prepared, Ru
             .0,
         ),
         PlantKind::Aeroelastic => {
-            let (vehicle, m, v, r, chi) = (
-                Path::new(&scenario.vehicle),
+            let (veh, m, v, r, chi) = (
+                &vehicle,
                 scenario.payload_kg,
                 scenario.initial.speed_m_s,
                 scenario.initial.position_i_m,
@@ -534,16 +536,12 @@ pub fn prepare(scenario: &Scenario, options: &RunOptions) -> Result<Prepared, Ru
                 |e: crate::plant::PlantFault| RunError::Setup(format!("aeroelastic plant: {e}"));
             match scenario.structure {
                 Structure::Flexible => Box::new(
-                    crate::aeroelastic::FlexiblePlant::trimmed(
-                        vehicle, m, v, r, chi, n, sub, noise,
-                    )
-                    .map_err(err)?,
+                    crate::aeroelastic::FlexiblePlant::trimmed(veh, m, v, r, chi, n, sub, noise)
+                        .map_err(err)?,
                 ),
                 Structure::Deformed => Box::new(
-                    crate::aeroelastic::DeformedPlant::trimmed(
-                        vehicle, m, v, r, chi, n, sub, noise,
-                    )
-                    .map_err(err)?,
+                    crate::aeroelastic::DeformedPlant::trimmed(veh, m, v, r, chi, n, sub, noise)
+                        .map_err(err)?,
                 ),
             }
         }
@@ -557,6 +555,7 @@ pub fn prepare(scenario: &Scenario, options: &RunOptions) -> Result<Prepared, Ru
     // The GNSS origin stays at the inertial origin: the controller removes it from positions
     // and altitudes but not from the mission path, so any other origin shifts the path.
     Ok(Prepared {
+        vehicle,
         plant,
         mission,
         altitude_cmd_m,
@@ -624,7 +623,7 @@ pub fn fly(
     let (altitude_cmd_m, steps, end_time_s) = (prep.altitude_cmd_m, prep.steps, prep.end_time_s);
     let period_s = prep.period_ns as f64 * 1e-9;
     std::fs::create_dir_all(&options.out_dir)?;
-    let mut rec = Recorder::create(&options.out_dir)?;
+    let mut rec = Recorder::create(&options.out_dir, prep.vehicle.params.stations().len())?;
     let circle = circle_of(scenario);
     let delta_r = |t: &Truth| {
         circle.map(|(c, r)| {

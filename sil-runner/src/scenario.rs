@@ -286,9 +286,9 @@ pub struct Scenario {
     pub control_rate_hz: f64,
     /// End of the run (s of simulated time).
     pub end_time_s: f64,
-    /// Air density (kg/m³); sea level by default.
-    #[serde(default = "default_density")]
-    pub air_density_kg_m3: f64,
+    /// Air density (kg/m³) of plant and onboard model; absent: the vehicle file's.
+    #[serde(default)]
+    pub air_density_kg_m3: Option<f64>,
     /// Initial condition.
     #[serde(default = "default_initial")]
     pub initial: InitialFile,
@@ -308,9 +308,6 @@ pub struct Scenario {
     pub controller: ControllerFile,
 }
 
-fn default_density() -> f64 {
-    1.225
-}
 fn default_initial() -> InitialFile {
     InitialFile {
         position_i_m: [0.0; 3],
@@ -330,7 +327,9 @@ impl Validate for Scenario {
         v.in_range("payload_kg", self.payload_kg, 0.0, 10_000.0);
         v.in_range("control_rate_hz", self.control_rate_hz, 0.1, 1000.0);
         v.positive("end_time_s", self.end_time_s);
-        v.in_range("air_density_kg_m3", self.air_density_kg_m3, 0.01, 2.0);
+        if let Some(rho) = self.air_density_kg_m3 {
+            v.in_range("air_density_kg_m3", rho, 0.01, 2.0);
+        }
         v.finite_all("initial.position_i_m", &self.initial.position_i_m);
         v.in_range(
             "initial.heading_deg",

@@ -32,9 +32,9 @@ use fcs_core::model::{
     Controls, ENGINE_COUNT, Loads, RigidAircraft, RigidBodyState, accelerations, forces_and_moments,
 };
 use fcs_core::ndi::{TrimSolution, trim_level_flight};
-use fcs_core::vehicle::{self, FlightController, STATION_COUNT};
+use fcs_core::vehicle::{self, FlightController};
 use hal::messages::validity;
-use hal::{ActuatorCommand, MissionUpload, SensorFrame};
+use hal::{ActuatorCommand, MissionUpload, SensorFrame, VehicleParams};
 use nalgebra::{Matrix3, Vector3};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{Rng, SeedableRng};
@@ -42,7 +42,7 @@ use rand_chacha::rand_core::{Rng, SeedableRng};
 /// Name of this plant in summaries and logs.
 pub const PLANT_NAME: &str = "standin-rigid-quasi-steady";
 
-/// The stand-in's model: the seed wing's onboard rigid description (f64).
+/// The stand-in's model: the vehicle's onboard rigid description (f64).
 pub type SeedAircraft = RigidAircraft<f64, { vehicle::MAX_STRIPS }>;
 
 /// Amplitude of the deterministic sensor jitter (rad/s on the gyros, 1/m on the curvatures).
@@ -89,10 +89,13 @@ pub struct SensorNoise {
     pub gnss_velocity_m_s: f64,
 }
 
-/// The onboard rigid model of the undeformed seed wing carrying `payload_kg` at the centre:
-/// exactly what [`FlightController::init`] builds for its trim (so plant and controller agree).
-pub fn seed_model(payload_kg: f64) -> Result<SeedAircraft, StandinError> {
-    let cfg = vehicle::seed_config::<f64>(payload_kg)
+/// The onboard rigid model of the undeformed wing of `params` carrying `payload_kg`: exactly
+/// what [`FlightController::init`] builds for its trim (so plant and controller agree).
+pub fn onboard_model(
+    params: &VehicleParams,
+    payload_kg: f64,
+) -> Result<SeedAircraft, StandinError> {
+    let cfg = vehicle::flight_config::<f64>(params, payload_kg)
         .map_err(|e| StandinError::Model(format!("{e:?}")))?;
     let mission = MissionUpload {
         payload_mass_kg: payload_kg as f32,
@@ -225,6 +228,7 @@ fn state_is_finite(s: &RigidBodyState<f64>) -> bool {
 #[derive(Clone, Debug)]
 pub struct StandinPlant {
     model: SeedAircraft,
+    stations_m: Vec<f64>,
     payload_kg: f64,
     state: RigidBodyState<f64>,
     applied: AppliedCommand,
@@ -242,6 +246,7 @@ impl StandinPlant {
     /// is `period_ns`, integrated with `substeps` RK4 sub-steps (≥ 1). The initially held
     /// command is the trim.
     pub fn trimmed(
+        params: &VehicleParams,
         payload_kg: f64,
         speed_m_s: f64,
         root_position_i_m: [f64; 3],
@@ -250,7 +255,7 @@ impl StandinPlant {
         substeps: usize,
         noise: SensorNoise,
     ) -> Result<(Self, TrimSolution<f64>), StandinError> {
-        let model = seed_model(payload_kg)?;
+        let model = onboard_model(params, payload_kg)?;
         let trim = trim_level_flight(&model, speed_m_s, 32);
         if !trim.converged {
             return Err(StandinError::Trim);
@@ -271,6 +276,7 @@ impl StandinPlant {
         Ok((
             Self {
                 model,
+                stations_m: params.stations().to_vec(),
                 payload_kg,
                 state,
                 applied: AppliedCommand::from_controls(&trim.controls),
@@ -400,9 +406,11 @@ impl StandinPlant {
         f.seq = k as u32;
         f.time_ns = self.time_ns();
         f.valid = validity::ALL;
-        f.strain.station_count = STATION_COUNT as u32;
-        f.strain.station_valid = (1u32 << STATION_COUNT) - 1;
-        for (j, sj) in vehicle::station_arc_lengths::<f64>().iter().enumerate() {
+        let stations = self.stations_m.len();
+        f.strain.station_count = stations as u32;
+        f.strain.station_valid = (1u32 << stations) - 1;
+        for j in 0..stations {
+            let sj = &self.stations_m[j];
             f.strain.arc_length_m[j] = *sj as f32;
             let mut kappa = [0.0f32; 3];
             for (c, kc) in kappa.iter_mut().enumerate() {
@@ -541,10 +549,13 @@ fn jitter(k: u64, j: usize) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::onboard::seed_params;
+    use fcs_core::model::seed::{SEED_HEAVY_PAYLOAD_KG, SEED_LIGHT_PAYLOAD_KG};
 
     fn plant() -> StandinPlant {
         StandinPlant::trimmed(
-            vehicle::PAYLOAD_LIGHT_KG,
+            &seed_params(),
+            SEED_LIGHT_PAYLOAD_KG,
             12.19,
             [0.0; 3],
             0.0,
@@ -579,13 +590,13 @@ mod tests {
 
     #[test]
     fn payload_update_matches_a_rebuilt_model() {
-        let light = seed_model(vehicle::PAYLOAD_LIGHT_KG).unwrap();
-        for target in [0.0, vehicle::PAYLOAD_HEAVY_KG] {
-            let rebuilt = seed_model(target).unwrap();
+        let light = onboard_model(&seed_params(), SEED_LIGHT_PAYLOAD_KG).unwrap();
+        for target in [0.0, SEED_HEAVY_PAYLOAD_KG] {
+            let rebuilt = onboard_model(&seed_params(), target).unwrap();
             // The rebuilt model carries the f32-rounded payload of the mission message.
             let m = with_payload(
                 &light,
-                f64::from(vehicle::PAYLOAD_LIGHT_KG as f32),
+                f64::from(SEED_LIGHT_PAYLOAD_KG as f32),
                 f64::from(target as f32),
             )
             .unwrap();
@@ -614,7 +625,7 @@ mod tests {
         let after = p.truth();
         let v_root_after = p.clone().sensor_frame().gnss.velocity_i_m_s;
         // The payload estimate travels as f32 in the mission message (1e-6 kg rounding).
-        assert!((m0 - p.model.mass_kg - vehicle::PAYLOAD_LIGHT_KG).abs() < 1e-5);
+        assert!((m0 - p.model.mass_kg - SEED_LIGHT_PAYLOAD_KG).abs() < 1e-5);
         for a in 0..3 {
             assert!((before.root_position_i_m[a] - after.root_position_i_m[a]).abs() < 1e-9);
             assert!((before.euler_mi_rad[a] - after.euler_mi_rad[a]).abs() < 1e-12);

@@ -8,7 +8,7 @@
 //! law. Both halves are asserted, so the test fails if the instability comes back or if the
 //! filter stops being what removes it.
 
-use fcs_core::vehicle::{FlightConfig, FlightController, seed_config};
+use fcs_core::vehicle::{FlightConfig, FlightController, flight_config};
 use hal::ActuatorCommand;
 use sil_runner::aeroelastic::FlexiblePlant;
 use sil_runner::plant::Plant;
@@ -40,12 +40,13 @@ fn setup_with(
 ) -> (Scenario, FlightController<f64>, FlexiblePlant) {
     std::env::set_current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("..")).unwrap();
     let s = Scenario::load(Path::new(scenario)).unwrap();
-    let mut cfg = seed_config::<f64>(s.payload_kg).unwrap();
+    let vehicle = sil_runner::onboard::load_vehicle(&s).unwrap();
+    let mut cfg = flight_config::<f64>(&vehicle.params, s.payload_kg).unwrap();
     edit(&mut cfg);
     let ctl = FlightController::<f64>::init(cfg, &s.mission_upload(1)).unwrap();
     let period_ns = (1e9 / s.control_rate_hz).round() as u64;
     let plant = FlexiblePlant::trimmed(
-        Path::new(&s.vehicle),
+        &vehicle,
         s.payload_kg,
         s.initial.speed_m_s,
         s.initial.position_i_m,
@@ -124,10 +125,7 @@ fn standby_flies_the_trim_of_the_measured_shape() {
     // 0.102 rad for the undeformed shape the controller starts from. Standby (2.5 s) re-trims on
     // the reconstructed shape; flying the undeformed trim instead pitched the wing down by
     // 0.05 rad and cost 2.4 m before the climb began.
-    let seed_tau_s = seed_config::<f64>(181.4)
-        .unwrap()
-        .rate_filter_time_constant_s;
-    let (s, mut ctl, mut plant) = setup("scenarios/climb-heavy.toml", seed_tau_s);
+    let (s, mut ctl, mut plant) = setup_with("scenarios/climb-heavy.toml", |_| {});
     let plant_flap_rad = plant.trim_result().flap_rad;
     let z0 = plant.truth().cg_position_i_m[2];
     let mut lowest_m: f64 = 0.0;

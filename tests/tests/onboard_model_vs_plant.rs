@@ -16,12 +16,14 @@
 //! speed and the altitude law at an offset.
 
 use fcs_core::Real;
+use fcs_core::controller::ControllerConfig;
 use fcs_core::kinematics::{c1, euler_312_from_dcm, log_so3};
 use fcs_core::mean_axis::{MeanAxisEstimator, MeanAxisOutputs, RootMotion, RotaryInertia};
+use fcs_core::model::seed::SEED_LIGHT_PAYLOAD_KG;
 use fcs_core::model::{Controls, Motion, RigidAircraft, forces_and_moments};
 use fcs_core::ndi::trim_level_flight;
+use fcs_core::params::config_from_params;
 use fcs_core::shape::{NodeShape, ShapeEstimator};
-use fcs_core::vehicle as fv;
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use sil_plant::beam::physics;
 use sil_plant::beam::so3;
@@ -32,20 +34,33 @@ use sil_plant::flight::trim::{TrimResult, TrimSettings, pitch_frame, trim};
 use sil_plant::vehicle_file::VehicleFile;
 use std::path::PathBuf;
 
-const NN: usize = fv::NODE_COUNT;
-const NS: usize = fv::STATION_COUNT;
-const NSTRIP: usize = fv::STRIP_COUNT;
+/// The seed vehicle's onboard counts: nodes, stations, strips, mass bodies (nodes, payload).
+const NN: usize = 25;
+const NS: usize = 24;
+const NSTRIP: usize = 24;
+const NM: usize = 26;
 /// The scenarios' commanded speed (climb-light*.toml), m/s.
 const SPEED_M_S: f64 = 12.19;
 /// The scenarios' altitude-law length L_h (m).
 const LH_M: f64 = 1219.0;
 
 /// The plant (unsteady strips, as the SIL flies it) and its flexible trim at 12.19 m/s.
+fn seed_file() -> VehicleFile {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../vehicles/flying-wing.toml");
+    VehicleFile::load(&p).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The flight software's configuration of the seed vehicle at its own counts.
+fn seed_config<T: Real>() -> ControllerConfig<T, NS, NN, NM> {
+    let params = sil_plant::onboard_params::onboard_params(&seed_file()).unwrap();
+    config_from_params(&params, T::cast_f64(SEED_LIGHT_PAYLOAD_KG)).unwrap()
+}
+
 fn plant() -> (AircraftModel, TrimResult) {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../vehicles/flying-wing.toml");
     let v = VehicleFile::load(&p)
         .unwrap_or_else(|e| panic!("{e}"))
-        .with_payload_kg(fv::PAYLOAD_LIGHT_KG);
+        .with_payload_kg(SEED_LIGHT_PAYLOAD_KG);
     let m = AircraftModel::from_vehicle(&v, &AeroOptions::default()).unwrap();
     let settings = TrimSettings {
         speed_m_s: SPEED_M_S,
@@ -98,7 +113,7 @@ fn cast3<T: Real>(v: &Vector3<f64>) -> Vector3<T> {
 
 /// The controller's shape reconstruction from the curvatures (seed geometry, precision T).
 fn reconstruct<T: Real>(kappa: &[Vector3<f64>; NS]) -> NodeShape<T, NN> {
-    let mut se = ShapeEstimator::new(fv::seed_geometry_with_capacity::<T, NS, NN>().unwrap());
+    let mut se = ShapeEstimator::new(seed_config::<T>().geometry);
     let k: [Vector3<T>; NS] = core::array::from_fn(|j| cast3(&kappa[j]));
     se.update(&k, &[true; NS], T::cast_f64(0.05));
     se.shape
@@ -109,10 +124,7 @@ fn onboard<T: Real>(
     shape: &NodeShape<T, NN>,
     root: &RootMotion<f64>,
 ) -> (RigidAircraft<T, NSTRIP>, MeanAxisOutputs<T>) {
-    let cfg = fv::seed_config_with_capacity::<T, NS, NN, { fv::MASS_COUNT }>(T::cast_f64(
-        fv::PAYLOAD_LIGHT_KG,
-    ))
-    .unwrap();
+    let cfg = seed_config::<T>();
     let undeformed = ShapeEstimator::new(cfg.geometry).undeformed;
     let mut ma = MeanAxisEstimator::new(cfg.mass, &undeformed, RotaryInertia::Include).unwrap();
     let root_t = RootMotion {

@@ -1,15 +1,29 @@
-//! The controller's embedded seed configuration (`fcs_core::vehicle`) and the host's vehicle
-//! file `vehicles/flying-wing.toml` describe the same aircraft (reference §1): span, kinks,
-//! dihedral, chord, μ, section inertias, node grid, engine stations and nodes, payload, lumped
-//! node masses, aerodynamic coefficients, air density and gravity.
+//! The flight software's configuration, built from a vehicle file's parameter set
+//! (`sil_plant::onboard_params` → `hal::VehicleParams` → `fcs_core::params`), describes the
+//! aircraft of the file: span, kinks, dihedral, chord, μ, section inertias, node grid, engine
+//! stations and nodes, payload, pods, lumped node masses, aerodynamic coefficients, air
+//! density and gravity. The seed fixture of `fcs_core::model::seed` (reference §1) agrees
+//! with `vehicles/flying-wing.toml`.
 
-use fcs_core::vehicle as fv;
+use fcs_core::model::seed as fx;
+use fcs_core::vehicle::{FlightConfig, flight_config};
+use sil_plant::onboard_params::onboard_params;
 use sil_plant::vehicle_file::VehicleFile;
 use std::path::PathBuf;
 
-fn seed_file() -> VehicleFile {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../vehicles/flying-wing.toml");
+fn file(name: &str) -> VehicleFile {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../vehicles")
+        .join(name);
     VehicleFile::load(&p).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn seed_file() -> VehicleFile {
+    file("flying-wing.toml")
+}
+
+fn config(v: &VehicleFile, payload_kg: f64) -> FlightConfig<f64> {
+    flight_config(&onboard_params(v).unwrap(), payload_kg).unwrap()
 }
 
 fn close(a: f64, b: f64, what: &str) {
@@ -22,8 +36,8 @@ fn close(a: f64, b: f64, what: &str) {
 #[test]
 fn geometry_and_sections_agree() {
     let v = seed_file();
-    let cfg = fv::seed_config::<f64>(fv::PAYLOAD_LIGHT_KG).unwrap();
-    close(v.span_m(), 2.0 * fv::HALF_SPAN_M, "span");
+    let cfg = config(&v, fx::SEED_LIGHT_PAYLOAD_KG);
+    close(v.span_m(), 2.0 * fx::SEED_HALF_SPAN_M, "span");
     // Kinks: the file lists them left to right in signed s; fcs-core per half as |s|, with the
     // same sign convention (positive raises the outboard part on both halves).
     let kinks = v.kinks();
@@ -32,12 +46,12 @@ fn geometry_and_sections_agree() {
     assert_eq!(cfg.geometry.right.kink_count, 1);
     for (half, (s, d)) in [cfg.geometry.left, cfg.geometry.right].iter().zip(&kinks) {
         close(s.abs(), half.kinks[0].abs_arc_length_m, "kink |s|");
-        close(s.abs(), fv::KINK_ABS_ARC_LENGTH_M, "kink constant");
+        close(s.abs(), fx::SEED_KINK_ARC_M, "kink constant");
         close(*d, half.kinks[0].dihedral_rad, "dihedral");
         close(half.tip_abs_arc_length_m, 0.5 * v.span_m(), "tip");
     }
-    close(kinks[0].0, -fv::KINK_ABS_ARC_LENGTH_M, "left kink sign");
-    close(fv::DIHEDRAL_RAD, 10f64.to_radians(), "dihedral 10 deg");
+    close(kinks[0].0, -fx::SEED_KINK_ARC_M, "left kink sign");
+    close(fx::SEED_DIHEDRAL_RAD, 10f64.to_radians(), "dihedral 10 deg");
     let sec = &v.structure.sections[0];
     assert_eq!(v.structure.sections.len(), 1);
     close(
@@ -47,7 +61,7 @@ fn geometry_and_sections_agree() {
     );
     close(
         sec.mass_per_length_kg_m,
-        fv::MASS_PER_LENGTH_KG_M,
+        fx::SEED_MASS_PER_LENGTH_KG_M,
         "mu constant",
     );
     for k in 0..3 {
@@ -58,13 +72,13 @@ fn geometry_and_sections_agree() {
         );
         close(
             sec.inertia_per_length_kg_m[k],
-            fv::SECTION_INERTIA_KG_M[k],
+            fx::SEED_SECTION_INERTIA_KG_M[k],
             "inertia constant",
         );
     }
     for seg in &v.structure.segments {
         close(seg.chord_m, cfg.section.chord_m, "chord");
-        close(seg.chord_m, fv::CHORD_M, "chord constant");
+        close(seg.chord_m, fx::SEED_CHORD_M, "chord constant");
         close(
             seg.reference_axis_chord_fraction,
             cfg.section.reference_axis_chord_fraction,
@@ -86,9 +100,9 @@ fn geometry_and_sections_agree() {
 #[test]
 fn node_grid_engines_and_payload_agree() {
     let v = seed_file();
-    let cfg = fv::seed_config::<f64>(fv::PAYLOAD_LIGHT_KG).unwrap();
+    let cfg = config(&v, fx::SEED_LIGHT_PAYLOAD_KG);
     let model = v.to_model().unwrap();
-    assert_eq!(model.n_nodes(), fv::NODE_COUNT);
+    assert_eq!(model.n_nodes(), cfg.geometry.node_count);
     for (k, s) in model.node_s_m.iter().enumerate() {
         close(
             v.signed_s_m(*s),
@@ -97,26 +111,37 @@ fn node_grid_engines_and_payload_agree() {
         );
     }
     for w in model.node_s_m.windows(2) {
-        close(w[1] - w[0], fv::ELEMENT_LENGTH_M, "node spacing");
+        close(w[1] - w[0], 3.048, "node spacing 10 ft");
     }
-    close(fv::ELEMENT_LENGTH_M, 3.048, "spacing 10 ft");
     assert_eq!(v.engines.len(), 5);
-    for (e, s) in v.engines.iter().zip(fv::ENGINE_ARC_LENGTH_M) {
-        close(e.s_m, s, "engine station");
+    for (k, e) in v.engines.iter().enumerate() {
+        close(
+            e.s_m,
+            (k as f64 - 2.0) * fx::SEED_ENGINE_SPACING_M,
+            "engine station",
+        );
     }
     assert_eq!(v.engine_nodes().unwrap(), cfg.engine_nodes);
     close(v.payload.s_m, 0.0, "payload station");
-    close(v.payload.mass_kg, fv::PAYLOAD_LIGHT_KG, "default payload");
+    close(
+        v.payload.mass_kg,
+        fx::SEED_LIGHT_PAYLOAD_KG,
+        "default payload",
+    );
     let payload = cfg.mass.active()[cfg.payload_body];
-    assert_eq!(payload.node, fv::CENTRE_NODE);
+    close(
+        cfg.geometry.node_arc_length_m[payload.node],
+        0.0,
+        "payload node at the centre",
+    );
     close(payload.mass_kg, v.payload.mass_kg, "payload mass");
 }
 
 #[test]
 fn lumped_masses_agree_for_any_payload() {
-    for payload_kg in [fv::PAYLOAD_LIGHT_KG, fv::PAYLOAD_HEAVY_KG] {
+    for payload_kg in [fx::SEED_LIGHT_PAYLOAD_KG, fx::SEED_HEAVY_PAYLOAD_KG] {
         let v = seed_file().with_payload_kg(payload_kg);
-        let cfg = fv::seed_config::<f64>(payload_kg).unwrap();
+        let cfg = config(&v, payload_kg);
         let model = v.to_model().unwrap();
         close(
             model.total_mass_kg(0.0),
@@ -125,7 +150,7 @@ fn lumped_masses_agree_for_any_payload() {
         );
         // The plant lumps half of each adjacent element on a node, the controller uses the
         // trapezoidal rule: the same node masses (the centre node also carries the payload).
-        let mut per_node = [0.0; fv::NODE_COUNT];
+        let mut per_node = vec![0.0; cfg.geometry.node_count];
         for p in cfg.mass.active() {
             per_node[p.node] += p.mass_kg;
         }
@@ -133,4 +158,26 @@ fn lumped_masses_agree_for_any_payload() {
             close(model.node_mass(n, 0.0).m, *m, "node mass");
         }
     }
+}
+
+#[test]
+fn the_ph2006_pods_and_hanging_payload_are_in_the_onboard_mass_model() {
+    let v = file("patil-hodges-2006.toml");
+    let cfg = config(&v, v.payload.mass_kg);
+    let model = v.to_model().unwrap();
+    // Wing, three pods and the payload: the plant's total.
+    close(
+        model.total_mass_kg(0.0),
+        cfg.mass.total_mass_kg(),
+        "total mass",
+    );
+    let pods: Vec<_> = cfg.mass.active()[cfg.payload_body + 1..].to_vec();
+    assert_eq!(pods.len(), 3);
+    for (p, f) in pods.iter().zip(&v.pods) {
+        close(cfg.geometry.node_arc_length_m[p.node], f.s_m, "pod node");
+        close(p.mass_kg, f.mass_kg, "pod mass");
+        close(p.offset_b_m.z, -f.hang_m, "pod hang");
+    }
+    let payload = cfg.mass.active()[cfg.payload_body];
+    close(payload.offset_b_m.z, -v.payload.hang_m, "payload hang");
 }

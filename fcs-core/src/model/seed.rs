@@ -18,15 +18,31 @@ use super::{
 use crate::Real;
 use nalgebra::{Matrix3, Vector3};
 
-// The seed vehicle's numbers have one home, `crate::vehicle`; these names keep the fixture's
-// vocabulary.
-pub use crate::vehicle::{
-    AIR_DENSITY_KG_M3 as SEED_AIR_DENSITY_KG_M3, CHORD_M as SEED_CHORD_M,
-    DIHEDRAL_RAD as SEED_DIHEDRAL_RAD, ENGINE_SPACING_M as SEED_ENGINE_SPACING_M,
-    GRAVITY_M_S2 as STANDARD_GRAVITY_M_S2, HALF_SPAN_M as SEED_HALF_SPAN_M,
-    KINK_ABS_ARC_LENGTH_M as SEED_KINK_ARC_M, MASS_PER_LENGTH_KG_M as SEED_MASS_PER_LENGTH_KG_M,
-    PAYLOAD_HEAVY_KG as SEED_HEAVY_PAYLOAD_KG, PAYLOAD_LIGHT_KG as SEED_LIGHT_PAYLOAD_KG,
-};
+// The fixture's own copy of reference §1 (the flight software takes a vehicle from its
+// parameter set, never from here); `tests/vehicle_agreement.rs` checks it against
+// `vehicles/flying-wing.toml`.
+/// Half span along the beam (m): 24.384 m flat plus 12.192 m at 10° dihedral.
+pub const SEED_HALF_SPAN_M: f64 = 36.576;
+/// Arc length of the dihedral break from the root (m).
+pub const SEED_KINK_ARC_M: f64 = 24.384;
+/// Dihedral of the outboard sections (rad), 10°.
+pub const SEED_DIHEDRAL_RAD: f64 = 10.0 * core::f64::consts::PI / 180.0;
+/// Chord (m).
+pub const SEED_CHORD_M: f64 = 2.4384;
+/// Mass per length (kg/m).
+pub const SEED_MASS_PER_LENGTH_KG_M: f64 = 8.929;
+/// Section mass moments of inertia per length i11, i22, i33 (kg m).
+pub const SEED_SECTION_INERTIA_KG_M: [f64; 3] = [4.147, 0.691, 3.456];
+/// Spacing of the engines along the span (m): engine k sits at s = (k − 2) × 12.192 m.
+pub const SEED_ENGINE_SPACING_M: f64 = 12.192;
+/// Sea-level air density (kg/m³), reference §1.4.
+pub const SEED_AIR_DENSITY_KG_M3: f64 = 1.225;
+/// Standard gravity (m/s²).
+pub const STANDARD_GRAVITY_M_S2: f64 = 9.80665;
+/// Light payload (kg), 100 lb.
+pub const SEED_LIGHT_PAYLOAD_KG: f64 = 45.35;
+/// Heavy payload (kg), 400 lb.
+pub const SEED_HEAVY_PAYLOAD_KG: f64 = 181.4;
 
 /// Slope angle θ(s) (rad) of the seed reference line in the R 1-3 plane (see module docs).
 fn slope_rad<T: Real>(s: T, u_bend_per_m: T) -> T {
@@ -116,9 +132,9 @@ pub fn seed_aircraft<T: Real, const NS: usize>(
     let section = SectionProperties {
         mass_per_length_kg_m: T::cast_f64(SEED_MASS_PER_LENGTH_KG_M),
         inertia_per_length_b_kg_m: Vector3::new(
-            T::cast_f64(crate::vehicle::SECTION_INERTIA_KG_M[0]),
-            T::cast_f64(crate::vehicle::SECTION_INERTIA_KG_M[1]),
-            T::cast_f64(crate::vehicle::SECTION_INERTIA_KG_M[2]),
+            T::cast_f64(SEED_SECTION_INERTIA_KG_M[0]),
+            T::cast_f64(SEED_SECTION_INERTIA_KG_M[1]),
+            T::cast_f64(SEED_SECTION_INERTIA_KG_M[2]),
         ),
         chord_m: T::cast_f64(SEED_CHORD_M),
         reference_axis_chord_fraction: T::cast_f64(0.25),

@@ -10,6 +10,7 @@ use super::namespace::RunNamespace;
 use super::nodes::{CleanupReport, PeerStatus, TransportNode};
 use super::qos::TransportQos;
 use crate::messages::{ActuatorCommand, MissionUpload, SensorFrame, Telemetry};
+use crate::params::VehicleParams;
 use crate::sequence::SequenceMonitor;
 use crate::traits::{ActuatorSink, GroundLink, MonotonicClock, SensorSource};
 
@@ -21,6 +22,9 @@ pub mod services {
     pub const ACTUATOR_COMMANDS: &str = "flexwing/actuator_commands";
     /// Mission uploads, runner → flight software.
     pub const MISSION: &str = "flexwing/mission";
+    /// Vehicle parameter sets, runner → flight software (the mission's QoS: the last set
+    /// stays in the history for a flight software that starts later).
+    pub const VEHICLE_PARAMS: &str = "flexwing/vehicle_params";
     /// Telemetry, flight software → runner.
     pub const TELEMETRY: &str = "flexwing/telemetry";
     /// Suggested name for the plant's ground-truth channel (a generic
@@ -87,6 +91,7 @@ pub struct FcsEndpoint {
     sensor: ChannelSubscriber<SensorFrame>,
     command: ChannelPublisher<ActuatorCommand>,
     mission: ChannelSubscriber<MissionUpload>,
+    params: ChannelSubscriber<VehicleParams>,
     telemetry: ChannelPublisher<Telemetry>,
     clock: HostClock,
     qos: TransportQos,
@@ -102,11 +107,17 @@ impl FcsEndpoint {
             sensor: node.subscriber(services::SENSOR_FRAMES, &qos.sensor, Some(sensor_seq))?,
             command: node.publisher(services::ACTUATOR_COMMANDS, &qos.command)?,
             mission: node.subscriber(services::MISSION, &qos.mission, None)?,
+            params: node.subscriber(services::VEHICLE_PARAMS, &qos.mission, None)?,
             telemetry: node.publisher(services::TELEMETRY, &qos.telemetry)?,
             clock: HostClock::new(),
             qos: *qos,
             node,
         })
+    }
+
+    /// The newest vehicle parameter set received, without blocking.
+    pub fn try_recv_vehicle_params(&mut self) -> Result<Option<VehicleParams>, TransportError> {
+        self.params.try_recv()
     }
 
     /// Gap / duplicate counts of the received sensor frames.
@@ -361,6 +372,7 @@ impl PlantEndpoint {
 /// nodes.
 pub struct RunnerEndpoint {
     mission: ChannelPublisher<MissionUpload>,
+    params: ChannelPublisher<VehicleParams>,
     telemetry: ChannelSubscriber<Telemetry>,
     qos: TransportQos,
     node: TransportNode,
@@ -375,6 +387,7 @@ impl RunnerEndpoint {
         let node = TransportNode::new(namespace, node_names::RUNNER)?;
         Ok(Self {
             mission: node.publisher(services::MISSION, &qos.mission)?,
+            params: node.publisher(services::VEHICLE_PARAMS, &qos.mission)?,
             telemetry: node.subscriber(services::TELEMETRY, &qos.telemetry, Some(telemetry_seq))?,
             qos: *qos,
             node,
@@ -387,9 +400,17 @@ impl RunnerEndpoint {
         self.mission.send(mission)
     }
 
-    /// Deliver the mission history to subscribers that connected since the upload (iceoryx2
-    /// does this on the publisher side; the telemetry receive calls do it too).
+    /// Upload the vehicle parameter set (before the mission: the flight software configures
+    /// itself with it); it stays in the history like the mission.
+    pub fn upload_params(&mut self, params: &VehicleParams) -> Result<usize, TransportError> {
+        self.params.send(params)
+    }
+
+    /// Deliver the mission and parameter history to subscribers that connected since the
+    /// upload (iceoryx2 does this on the publisher side; the telemetry receive calls do it
+    /// too).
     pub fn update_connections(&self) -> Result<(), TransportError> {
+        self.params.update_connections()?;
         self.mission.update_connections()
     }
 
