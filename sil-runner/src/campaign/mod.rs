@@ -1,0 +1,176 @@
+//! `sil-runner campaign FILE [--out DIR] [--jobs N]`: a matrix of scenario runs, each flown by its
+//! own child process (`sil-runner run …`, the current executable re-executed), at most `--jobs`
+//! at a time, with one table of outcomes (`outcomes.csv`, `outcomes.md`) read from every run's
+//! `summary.json` and compared with the expected outcomes written in the campaign file.
+//!
+//! The campaign file is parsed strictly ([`sil_plant::strict_toml`]): unknown keys, type errors
+//! and bad values are all reported with their key paths, and every referenced scenario is loaded
+//! and validated (with its overrides applied) before anything runs. Schema: `docs/campaigns.md`.
+//!
+//! Overrides are a small typed set. `end_time_s`, `mode`, `plant` and `precision` go to the
+//! child's command line (absent: the child flies the scenario's own `mode` and `plant`);
+//! `payload_kg`, `structure`, `circle_radius_m` and `initial_position_i_m` change the scenario
+//! itself, so the campaign writes the derived scenario into the run's directory
+//! (`DIR/NAME/NAME.toml`, re-validated) and flies that file: every run can be repeated by hand
+//! with the command printed in `DIR/NAME/command.txt`.
+//!
+//! Exit codes: 0 every run ended as expected; 1 a run failed unexpectedly (no summary, process
+//! killed or crashed, or an outcome other than `completed`/`saturated` that was not expected);
+//! 2 bad campaign file or output directory; 3 every run ended normally but at least one expected
+//! outcome did not match.
+
+mod derived;
+mod execute;
+mod expand;
+mod metrics;
+mod schema;
+mod tables;
+
+pub use derived::derived_scenario_text;
+pub use execute::{RunResult, run_jobs};
+pub use expand::{Campaign, Job, ScenarioOverrides, load_campaign, parse_campaign};
+pub use metrics::{CheckResult, Row, evaluate, rise_and_dip, time_constant_s};
+pub use schema::{
+    CampaignFile, CampaignPrecision, Defaults, Expect, ExpectedOutcome, MatrixEntry, OutcomeSet,
+    RiseDipReturn, RunEntry,
+};
+pub use tables::{table_csv, table_markdown};
+
+use expand::stem;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Arguments of `sil-runner campaign`.
+#[derive(clap::Args, Debug)]
+pub struct CampaignArgs {
+    /// Campaign file (TOML).
+    pub file: PathBuf,
+    /// Output directory (default `runs/campaigns/<campaign file stem>`); each run writes into
+    /// `DIR/<run name>/`, the outcome table into `DIR/outcomes.{csv,md}`.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Runs in parallel (default: the number of available cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Fly only the runs whose name contains one of these strings (repeatable).
+    #[arg(long)]
+    pub only: Vec<String>,
+}
+
+/// Exit code of a campaign from its rows (module docs).
+pub fn exit_code(rows: &[Row]) -> u8 {
+    if rows.iter().any(|r| r.failed) {
+        1
+    } else if rows.iter().any(|r| r.matches() == "no") {
+        3
+    } else {
+        0
+    }
+}
+
+/// Runs a campaign; returns the process exit code.
+pub fn run_campaign(args: &CampaignArgs) -> ExitCode {
+    let mut campaign = match load_campaign(&args.file) {
+        Ok(c) => c,
+        Err(e) => {
+            eprint!("{e}");
+            return ExitCode::from(2);
+        }
+    };
+    if !args.only.is_empty() {
+        campaign
+            .jobs
+            .retain(|j| args.only.iter().any(|o| j.name.contains(o.as_str())));
+        if campaign.jobs.is_empty() {
+            eprintln!(
+                "{}: no run matches --only {:?}",
+                args.file.display(),
+                args.only
+            );
+            return ExitCode::from(2);
+        }
+    }
+    let out = args.out.clone().unwrap_or_else(|| {
+        Path::new("runs")
+            .join("campaigns")
+            .join(stem(&args.file.display().to_string()))
+    });
+    if let Err(e) = std::fs::create_dir_all(&out) {
+        eprintln!("{}: {e}", out.display());
+        return ExitCode::from(2);
+    }
+    let exe = match std::env::current_exe() {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("cannot find the sil-runner executable to re-run: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let jobs = args.jobs.unwrap_or_else(|| {
+        std::thread::available_parallelism()
+            .map(usize::from)
+            .unwrap_or(1)
+    });
+    eprintln!(
+        "{}: {} runs, {} at a time, outputs in {}",
+        campaign.title,
+        campaign.jobs.len(),
+        jobs.clamp(1, campaign.jobs.len()),
+        out.display()
+    );
+    let wall = Instant::now();
+    let results = run_jobs(&exe, &campaign, &out, jobs, |r, done, n| {
+        let outcome = r
+            .summary
+            .as_ref()
+            .and_then(|s| s.get("outcome"))
+            .and_then(Value::as_str)
+            .unwrap_or("process_failed");
+        eprintln!(
+            "[{done}/{n}] {}: {outcome} ({}, {:.1} s wall)",
+            r.job.name, r.exit, r.process_wall_s
+        );
+    });
+    let rows = evaluate(&results);
+    let written = std::fs::write(out.join("outcomes.csv"), table_csv(&rows)).and_then(|()| {
+        std::fs::write(
+            out.join("outcomes.md"),
+            table_markdown(&campaign.title, &rows),
+        )
+    });
+    if let Err(e) = written {
+        eprintln!("{}: {e}", out.display());
+        return ExitCode::from(2);
+    }
+    for r in &rows {
+        let bad: Vec<String> = r
+            .checks
+            .iter()
+            .filter(|c| !c.ok)
+            .map(|c| format!("{} (measured {})", c.expected, c.measured))
+            .collect();
+        println!(
+            "{:<28} {:<15} matches {:<3} {}",
+            r.name,
+            r.outcome,
+            r.matches(),
+            if r.failed {
+                format!("FAILED: {}", r.reason)
+            } else if let Some(note) = r.note.as_ref().filter(|_| r.matches() == "no") {
+                format!("{} — note: {note}", bad.join("; "))
+            } else {
+                bad.join("; ")
+            }
+        );
+    }
+    let code = exit_code(&rows);
+    println!(
+        "{} runs in {:.1} s wall; table: {}; exit {code}",
+        rows.len(),
+        wall.elapsed().as_secs_f64(),
+        out.join("outcomes.md").display()
+    );
+    ExitCode::from(code)
+}
