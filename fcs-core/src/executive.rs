@@ -29,6 +29,7 @@
 
 use crate::controller::ConfigError;
 use crate::vehicle::{FlightController, flight_config};
+use hal::codec::Accepts;
 use hal::serial::{ByteStream, LinkError, SerialLink};
 use hal::traits::{ActuatorSink, GroundLink, MonotonicClock, SensorSource};
 use hal::{
@@ -113,9 +114,9 @@ impl<'c, K: TickCounter, P: StackProbe> Executive<'c, K, P> {
     /// Serve the link once: take a parameter set, initialise on the first mission, apply
     /// replacement missions, step a waiting sensor frame and answer it. Never blocks; a board
     /// calls it in its main loop.
-    pub fn service<S: ByteStream, C: MonotonicClock>(
+    pub fn service<S: ByteStream, C: MonotonicClock, A: Accepts>(
         &mut self,
-        link: &mut SerialLink<S, C>,
+        link: &mut SerialLink<S, C, A>,
     ) -> Result<Serviced, LinkError<S::Error>> {
         if let Some(params) = link.try_recv_vehicle_params()? {
             let outcome = self.configure(&params);
@@ -203,9 +204,9 @@ impl<'c, K: TickCounter, P: StackProbe> Executive<'c, K, P> {
     }
 
     /// Answer a frame without a controller: Standby telemetry, the report, a neutral command.
-    fn answer_standby<S: ByteStream, C: MonotonicClock>(
+    fn answer_standby<S: ByteStream, C: MonotonicClock, A: Accepts>(
         &mut self,
-        link: &mut SerialLink<S, C>,
+        link: &mut SerialLink<S, C, A>,
         frame: &SensorFrame,
     ) -> Result<(), LinkError<S::Error>> {
         let telemetry = Telemetry {
@@ -264,6 +265,7 @@ fn ticks_to_ns(ticks: u32, hz: u32) -> u32 {
     if hz == 0 {
         return 0;
     }
-    let ns = u64::from(ticks) * 1_000_000_000 / u64::from(hz);
-    u32::try_from(ns).unwrap_or(u32::MAX)
+    // In f32 on the FPU rather than by a 64-bit division (no soft divide routine in the
+    // image): 1e-7 relative, far below the tick itself. The cast saturates.
+    (ticks as f32 * (1e9 / hz as f32)) as u32
 }

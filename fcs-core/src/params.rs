@@ -30,6 +30,7 @@ const SHAPE_RATE_FILTER_S: f64 = 0.1;
 /// Time constant of the structural-mode low-pass on Ω_M (s).
 const OMEGA_FILTER_S: f64 = 0.2;
 
+#[inline(never)]
 fn half_wing<T: Real>(h: &HalfWingParams) -> HalfWing<T> {
     let mut kinks = [(T::zero(), T::zero()); MAX_PARAM_KINKS];
     let used = VehicleParams::kinks(h);

@@ -23,8 +23,10 @@ use crate::params::VehicleParams;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
-/// CRC used on the wire: CRC-32/ISO-HDLC.
-const WIRE_CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
+/// CRC used on the wire: CRC-32/ISO-HDLC, computed bitwise (no 1-KiB lookup table in a flight
+/// computer's flash; about 32 instructions per byte, off the controller's timed step).
+pub(crate) const WIRE_CRC: crc::Crc<u32, crc::NoTable> =
+    crc::Crc::<u32, crc::NoTable>::new(&crc::CRC_32_ISO_HDLC);
 
 /// Header length: version byte and kind byte.
 const HEADER_LEN: usize = 2;
@@ -177,6 +179,17 @@ pub fn encode<M: WireMessage>(message: &M, out: &mut [u8]) -> Result<usize, Enco
     let body_len = postcard::to_slice(message, body_capacity)
         .map_err(|_| EncodeError::BodyTooLong)?
         .len();
+    seal_and_stuff(&mut raw, body_len, out)
+}
+
+/// CRC and COBS of a serialised frame: not generic, one copy for every message type (flash on
+/// the flight computer).
+#[inline(never)]
+fn seal_and_stuff(
+    raw: &mut [u8; MAX_RAW_LEN],
+    body_len: usize,
+    out: &mut [u8],
+) -> Result<usize, EncodeError> {
     let crc_at = HEADER_LEN + body_len;
     let checksum = WIRE_CRC.checksum(raw.get(..crc_at).ok_or(EncodeError::BodyTooLong)?);
     raw.get_mut(crc_at..crc_at + CRC_LEN)
@@ -195,6 +208,7 @@ pub fn encode<M: WireMessage>(message: &M, out: &mut [u8]) -> Result<usize, Enco
 
 /// Unstuff and verify a frame (with or without its trailing 0x00) into `raw`; returns the kind
 /// byte and the body.
+#[inline(never)]
 fn unframe<'a>(
     frame: &[u8],
     raw: &'a mut [u8; MAX_RAW_LEN],
@@ -261,17 +275,60 @@ pub fn decode<M: WireMessage>(frame: &[u8]) -> Result<M, DecodeError> {
     }
 }
 
+/// Which message kinds an end of a link decodes ([`decode_accepted`]). A compile-time set: a
+/// flight computer's image then holds no decoder for what only the ground receives.
+pub trait Accepts {
+    /// Bit `k` set: kind byte `k` is decoded.
+    const KINDS: u32;
+}
+
+/// Every kind (the ground side, tests, tools).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct AnyKind;
+impl Accepts for AnyKind {
+    const KINDS: u32 = u32::MAX;
+}
+
+/// What a flight computer receives: sensor frames, missions, vehicle parameter sets.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct FlightComputerKinds;
+impl Accepts for FlightComputerKinds {
+    const KINDS: u32 = (1 << MessageKind::SensorFrame as u32)
+        | (1 << MessageKind::MissionUpload as u32)
+        | (1 << MessageKind::VehicleParams as u32);
+}
+
 /// Decode one frame of any message kind.
 pub fn decode_any(frame: &[u8]) -> Result<AnyMessage, DecodeError> {
+    decode_accepted::<AnyKind>(frame)
+}
+
+/// Decode one frame of a kind `A` accepts; a valid frame of another kind is
+/// [`DecodeError::WrongKind`].
+pub fn decode_accepted<A: Accepts>(frame: &[u8]) -> Result<AnyMessage, DecodeError> {
     let mut raw = [0u8; MAX_RAW_LEN];
     let (kind, body) = unframe(frame, &mut raw)?;
+    // Constant guards: the decoder of a kind `A` does not accept is not compiled in.
+    let on = |k: MessageKind| A::KINDS & (1 << k as u32) != 0;
+    use MessageKind as K;
     match MessageKind::from_byte(kind) {
-        Some(MessageKind::SensorFrame) => decode_body(body).map(AnyMessage::SensorFrame),
-        Some(MessageKind::ActuatorCommand) => decode_body(body).map(AnyMessage::ActuatorCommand),
-        Some(MessageKind::MissionUpload) => decode_body(body).map(AnyMessage::MissionUpload),
-        Some(MessageKind::Telemetry) => decode_body(body).map(AnyMessage::Telemetry),
-        Some(MessageKind::BoardReport) => decode_body(body).map(AnyMessage::BoardReport),
-        Some(MessageKind::VehicleParams) => decode_body(body).map(AnyMessage::VehicleParams),
+        Some(K::SensorFrame) if on(K::SensorFrame) => {
+            decode_body(body).map(AnyMessage::SensorFrame)
+        }
+        Some(K::ActuatorCommand) if on(K::ActuatorCommand) => {
+            decode_body(body).map(AnyMessage::ActuatorCommand)
+        }
+        Some(K::MissionUpload) if on(K::MissionUpload) => {
+            decode_body(body).map(AnyMessage::MissionUpload)
+        }
+        Some(K::Telemetry) if on(K::Telemetry) => decode_body(body).map(AnyMessage::Telemetry),
+        Some(K::BoardReport) if on(K::BoardReport) => {
+            decode_body(body).map(AnyMessage::BoardReport)
+        }
+        Some(K::VehicleParams) if on(K::VehicleParams) => {
+            decode_body(body).map(AnyMessage::VehicleParams)
+        }
+        Some(_) => Err(DecodeError::WrongKind { received: kind }),
         None => Err(DecodeError::UnknownKind { received: kind }),
     }
 }
@@ -306,13 +363,23 @@ impl FrameReceiver {
     /// Feed one byte. Returns `None` while a frame is incomplete, and `Some(result)` when a
     /// delimiter closes a non-empty frame.
     pub fn push(&mut self, byte: u8) -> Option<Result<AnyMessage, DecodeError>> {
+        self.push_accepting::<AnyKind>(byte)
+    }
+
+    /// [`push`](Self::push), decoding only the kinds `A` accepts ([`decode_accepted`]).
+    pub fn push_accepting<A: Accepts>(
+        &mut self,
+        byte: u8,
+    ) -> Option<Result<AnyMessage, DecodeError>> {
         if byte == 0 {
             let result = if self.overflowed {
                 Some(Err(DecodeError::TooLong))
             } else if self.len == 0 {
                 None
             } else {
-                Some(decode_any(self.buf.get(..self.len).unwrap_or(&[])))
+                Some(decode_accepted::<A>(
+                    self.buf.get(..self.len).unwrap_or(&[]),
+                ))
             };
             self.len = 0;
             self.overflowed = false;

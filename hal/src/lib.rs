@@ -34,6 +34,7 @@
 extern crate std;
 
 pub mod codec;
+mod fixed_array;
 #[cfg_attr(feature = "host", allow(unsafe_code))]
 pub mod messages;
 #[cfg_attr(feature = "host", allow(unsafe_code))]

@@ -70,13 +70,17 @@ pub struct StrainArray {
     /// Bit `j` set: station `j` delivered a valid sample this frame.
     pub station_valid: u32,
     /// Signed arc length of each station from the root along the undeformed reference line (m).
+    #[serde(with = "crate::fixed_array")]
     pub arc_length_m: [f32; MAX_STRAIN_STATIONS],
     /// Elastic curvature in the local beam frame B: `[κ1 twist rate, κ2 flat bending, κ3 edgewise
     /// bending]` (1/m), i.e. the change from the undeformed curvature.
+    #[serde(with = "crate::fixed_array")]
     pub curvature_b_per_m: [[f32; 3]; MAX_STRAIN_STATIONS],
     /// Axial strain of the reference line γ11 (dimensionless); ~0 for this wing.
+    #[serde(with = "crate::fixed_array")]
     pub axial_strain: [f32; MAX_STRAIN_STATIONS],
     /// Section temperature at each station (K), for thermal compensation of the gratings.
+    #[serde(with = "crate::fixed_array")]
     pub temperature_k: [f32; MAX_STRAIN_STATIONS],
 }
 
@@ -262,6 +266,7 @@ pub struct PathSpec {
     /// Circle radius (m); unused for the other kinds.
     pub radius_m: f64,
     /// Path points `[X, Y]` in I (m).
+    #[serde(with = "crate::fixed_array")]
     pub points_i_m: [[f64; 2]; MAX_WAYPOINTS],
 }
 

@@ -15,7 +15,6 @@
 //! software's tuning (`docs/porting.md`).
 
 use serde::{Deserialize, Serialize};
-use serde_big_array::BigArray;
 
 #[cfg(feature = "host")]
 use iceoryx2::prelude::ZeroCopySend;
@@ -30,9 +29,6 @@ pub const MAX_PARAM_STATIONS: usize = 48;
 pub const MAX_PARAM_KINKS: usize = 8;
 /// Capacity of point masses besides the payload (pods, engines, ballast).
 pub const MAX_PARAM_POINT_MASSES: usize = 12;
-
-/// CRC of a parameter set: CRC-32/ISO-HDLC, as on the wire.
-const PARAMS_CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
 
 /// A dihedral break of one half wing.
 #[cfg_attr(
@@ -136,12 +132,12 @@ pub struct VehicleParams {
     /// Onboard grid nodes in use.
     pub node_count: u32,
     /// Signed arc length of each node (m), strictly increasing, tip to tip.
-    #[serde(with = "BigArray")]
+    #[serde(with = "crate::fixed_array")]
     pub node_arc_length_m: [f64; MAX_PARAM_NODES],
     /// Strain stations in use.
     pub station_count: u32,
     /// Signed arc length of each strain station (m), strictly increasing.
-    #[serde(with = "BigArray")]
+    #[serde(with = "crate::fixed_array")]
     pub station_arc_length_m: [f64; MAX_PARAM_STATIONS],
     /// The wing section.
     pub section: SectionParams,
@@ -238,21 +234,29 @@ impl Default for VehicleParams {
     }
 }
 
-/// A digest fed by postcard's serializer: the CRC of a message's encoding without a buffer.
-struct CrcFlavor<'a>(crc::Digest<'a, u32>);
+/// Feeds the CRC digest with every field in declaration order, little-endian, fixed width
+/// (integers as 4 bytes, floats as 8): a canonical layout independent of the wire encoding.
+struct Feed<'a>(crc::Digest<'a, u32, crc::NoTable>);
 
-impl postcard::ser_flavors::Flavor for CrcFlavor<'_> {
-    type Output = u32;
-    fn try_push(&mut self, data: u8) -> postcard::Result<()> {
-        self.0.update(&[data]);
-        Ok(())
+impl Feed<'_> {
+    fn u(&mut self, x: u32) {
+        self.0.update(&x.to_le_bytes());
     }
-    fn try_extend(&mut self, data: &[u8]) -> postcard::Result<()> {
-        self.0.update(data);
-        Ok(())
+    fn f(&mut self, x: f64) {
+        self.0.update(&x.to_le_bytes());
     }
-    fn finalize(self) -> postcard::Result<u32> {
-        Ok(self.0.finalize())
+    fn fs(&mut self, xs: &[f64]) {
+        for x in xs {
+            self.f(*x);
+        }
+    }
+    fn half(&mut self, h: &HalfWingParams) {
+        self.f(h.tip_abs_arc_length_m);
+        self.u(h.kink_count);
+        for k in &h.kinks {
+            self.f(k.abs_arc_length_m);
+            self.f(k.dihedral_rad);
+        }
     }
 }
 
@@ -262,6 +266,16 @@ fn finite(x: f64) -> bool {
 
 fn positive(x: f64) -> bool {
     x.is_finite() && x > 0.0
+}
+
+fn non_negative(x: f64) -> bool {
+    x.is_finite() && x >= 0.0
+}
+
+/// `test` holds for every value (not inlined: one loop instead of unrolled soft-float calls).
+#[inline(never)]
+fn all(values: &[f64], test: fn(f64) -> bool) -> bool {
+    values.iter().all(|x| test(*x))
 }
 
 impl VehicleParams {
@@ -316,11 +330,47 @@ impl VehicleParams {
         gravity_m_s2: 0.0,
     };
 
-    /// CRC-32 of the set's postcard encoding with [`crc32`](Self::crc32) zero.
+    /// CRC-32 (the wire's, ISO-HDLC) of the set's contents: every field but
+    /// [`crc32`](Self::crc32) in declaration order, little-endian, integers as 4 bytes and
+    /// floats as 8 (independent of the wire encoding).
     pub fn compute_crc32(&self) -> u32 {
-        let mut unsealed = *self;
-        unsealed.crc32 = 0;
-        postcard::serialize_with_flavor(&unsealed, CrcFlavor(PARAMS_CRC.digest())).unwrap_or(0)
+        let mut d = Feed(crate::codec::WIRE_CRC.digest());
+        d.u(u32::from(self.format_version));
+        d.half(&self.right);
+        d.half(&self.left);
+        d.u(self.node_count);
+        d.fs(&self.node_arc_length_m);
+        d.u(self.station_count);
+        d.fs(&self.station_arc_length_m);
+        let s = &self.section;
+        d.f(s.mass_per_length_kg_m);
+        d.fs(&s.inertia_per_length_b_kg_m);
+        d.fs(&[
+            s.chord_m,
+            s.reference_axis_chord_fraction,
+            s.cl_alpha_per_rad,
+            s.cl0,
+            s.cd0,
+            s.cm0,
+            s.cl_delta_per_rad,
+            s.cm_delta_per_rad,
+        ]);
+        for n in self.engine_node {
+            d.u(n);
+        }
+        d.f(self.engine_max_thrust_n);
+        d.u(self.payload_node);
+        d.fs(&self.payload_offset_b_m);
+        d.u(self.point_mass_count);
+        for m in &self.point_masses {
+            d.u(m.node);
+            d.fs(&m.offset_b_m);
+            d.f(m.mass_kg);
+            d.fs(&m.inertia_b_kg_m2);
+        }
+        d.f(self.air_density_kg_m3);
+        d.f(self.gravity_m_s2);
+        d.0.finalize()
     }
 
     /// The set with its CRC filled in (the sender's last step).
@@ -364,8 +414,7 @@ impl VehicleParams {
             return Err(ParamsError::Crc);
         }
         let n = self.node_count as usize;
-        if n < 3
-            || n > MAX_PARAM_NODES
+        if !(3..=MAX_PARAM_NODES).contains(&n)
             || self.station_count == 0
             || self.station_count as usize > MAX_PARAM_STATIONS
             || self.point_mass_count as usize > MAX_PARAM_POINT_MASSES
@@ -375,38 +424,57 @@ impl VehicleParams {
             return Err(ParamsError::Count);
         }
         let s = &self.section;
-        let values_ok = positive(self.left.tip_abs_arc_length_m)
-            && positive(self.right.tip_abs_arc_length_m)
-            && positive(s.mass_per_length_kg_m)
-            && s.inertia_per_length_b_kg_m
-                .iter()
-                .all(|x| finite(*x) && *x >= 0.0)
-            && positive(s.chord_m)
-            && (0.0..=1.0).contains(&s.reference_axis_chord_fraction)
-            && positive(s.cl_alpha_per_rad)
-            && [s.cl0, s.cm0, s.cl_delta_per_rad, s.cm_delta_per_rad]
-                .iter()
-                .all(|x| finite(*x))
-            && finite(s.cd0)
-            && s.cd0 >= 0.0
-            && positive(self.engine_max_thrust_n)
-            && self.payload_offset_b_m.iter().all(|x| finite(*x))
-            && self.point_masses().iter().all(|m| {
-                finite(m.mass_kg)
-                    && m.mass_kg >= 0.0
-                    && m.offset_b_m.iter().all(|x| finite(*x))
-                    && m.inertia_b_kg_m2.iter().all(|x| finite(*x) && *x >= 0.0)
+        // Grouped into arrays and checked in loops: compact code on the flight computer,
+        // where every f64 comparison is a library call.
+        let positives = [
+            self.left.tip_abs_arc_length_m,
+            self.right.tip_abs_arc_length_m,
+            s.mass_per_length_kg_m,
+            s.chord_m,
+            s.cl_alpha_per_rad,
+            self.engine_max_thrust_n,
+            self.air_density_kg_m3,
+            self.gravity_m_s2,
+        ];
+        let non_negatives = [
+            s.inertia_per_length_b_kg_m[0],
+            s.inertia_per_length_b_kg_m[1],
+            s.inertia_per_length_b_kg_m[2],
+            s.cd0,
+            s.reference_axis_chord_fraction,
+            1.0 - s.reference_axis_chord_fraction,
+        ];
+        let finites = [
+            s.cl0,
+            s.cm0,
+            s.cl_delta_per_rad,
+            s.cm_delta_per_rad,
+            self.payload_offset_b_m[0],
+            self.payload_offset_b_m[1],
+            self.payload_offset_b_m[2],
+        ];
+        let masses_ok = self.point_masses().iter().all(|m| {
+            let nn = [
+                m.mass_kg,
+                m.inertia_b_kg_m2[0],
+                m.inertia_b_kg_m2[1],
+                m.inertia_b_kg_m2[2],
+            ];
+            all(&nn, non_negative) && all(&m.offset_b_m, finite)
+        });
+        let kinks_ok = [&self.left, &self.right].iter().all(|h| {
+            Self::kinks(h).iter().all(|k| {
+                positive(k.abs_arc_length_m)
+                    && k.abs_arc_length_m < h.tip_abs_arc_length_m
+                    && finite(k.dihedral_rad)
+                    && k.dihedral_rad.abs() < core::f64::consts::FRAC_PI_2
             })
-            && positive(self.air_density_kg_m3)
-            && positive(self.gravity_m_s2)
-            && [&self.left, &self.right].iter().all(|h| {
-                Self::kinks(h).iter().all(|k| {
-                    positive(k.abs_arc_length_m)
-                        && k.abs_arc_length_m < h.tip_abs_arc_length_m
-                        && finite(k.dihedral_rad)
-                        && k.dihedral_rad.abs() < core::f64::consts::FRAC_PI_2
-                })
-            });
+        });
+        let values_ok = all(&positives, positive)
+            && all(&non_negatives, non_negative)
+            && all(&finites, finite)
+            && masses_ok
+            && kinks_ok;
         if !values_ok {
             return Err(ParamsError::Value);
         }
@@ -513,12 +581,22 @@ mod tests {
     }
 
     #[test]
-    fn the_crc_is_that_of_the_postcard_encoding() {
+    fn the_crc_covers_every_part_of_the_set() {
         let p = sample();
-        let mut unsealed = p;
-        unsealed.crc32 = 0;
-        let mut buf = [0u8; 4096];
-        let bytes = postcard::to_slice(&unsealed, &mut buf).unwrap();
-        assert_eq!(p.crc32, PARAMS_CRC.checksum(bytes));
+        let edits: [fn(&mut VehicleParams); 8] = [
+            |q| q.left.kinks[7].dihedral_rad = 1e-9,
+            |q| q.node_arc_length_m[48] = 1.0,
+            |q| q.station_arc_length_m[47] = 1.0,
+            |q| q.section.cm_delta_per_rad = 0.0,
+            |q| q.engine_node[4] = 3,
+            |q| q.point_masses[11].inertia_b_kg_m2[2] = 1.0,
+            |q| q.gravity_m_s2 = 9.81,
+            |q| q.format_version = 2,
+        ];
+        for (i, edit) in edits.iter().enumerate() {
+            let mut q = p;
+            edit(&mut q);
+            assert_ne!(q.compute_crc32(), p.crc32, "edit {i}");
+        }
     }
 }

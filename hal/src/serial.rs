@@ -2,10 +2,13 @@
 //! with the [`crate::codec`] framing. One [`SerialLink`] carries every message kind in both
 //! directions; what each end sends and accepts is decided by which traits it uses.
 
-use crate::codec::{self, AnyMessage, DecodeError, FrameReceiver, MAX_FRAME_LEN, WireMessage};
+use crate::codec::{
+    self, Accepts, AnyKind, AnyMessage, DecodeError, FrameReceiver, MAX_FRAME_LEN, WireMessage,
+};
 use crate::messages::{ActuatorCommand, BoardReport, MissionUpload, SensorFrame, Telemetry};
 use crate::params::VehicleParams;
 use crate::traits::{ActuatorSink, GroundLink, MonotonicClock, SensorSource};
+use core::marker::PhantomData;
 
 /// A non-blocking byte stream.
 pub trait ByteStream {
@@ -43,8 +46,10 @@ pub enum LinkError<E> {
 }
 
 /// The traits of [`crate::traits`] over a [`ByteStream`]. Received messages wait in one-deep
-/// slots per kind (the newest wins; overwrites are counted).
-pub struct SerialLink<S, C> {
+/// slots per kind (the newest wins; overwrites are counted). `A` names the kinds this end
+/// decodes ([`codec::FlightComputerKinds`] on a flight computer; others are rejected as
+/// [`DecodeError::WrongKind`]).
+pub struct SerialLink<S, C, A = AnyKind> {
     stream: S,
     clock: C,
     rx: FrameReceiver,
@@ -56,6 +61,7 @@ pub struct SerialLink<S, C> {
     params: Option<VehicleParams>,
     /// Statistics since creation.
     pub stats: LinkStats,
+    accepts: PhantomData<A>,
 }
 
 fn put<T>(slot: &mut Option<T>, value: T, overwritten: &mut u64) {
@@ -65,8 +71,15 @@ fn put<T>(slot: &mut Option<T>, value: T, overwritten: &mut u64) {
 }
 
 impl<S: ByteStream, C: MonotonicClock> SerialLink<S, C> {
-    /// A link over `stream`, timing waits with `clock`.
+    /// A link over `stream` that decodes every kind, timing waits with `clock`.
     pub fn new(stream: S, clock: C) -> Self {
+        Self::accepting(stream, clock)
+    }
+}
+
+impl<S: ByteStream, C: MonotonicClock, A: Accepts> SerialLink<S, C, A> {
+    /// A link over `stream` that decodes the kinds of `A`, timing waits with `clock`.
+    pub fn accepting(stream: S, clock: C) -> Self {
         Self {
             stream,
             clock,
@@ -78,6 +91,7 @@ impl<S: ByteStream, C: MonotonicClock> SerialLink<S, C> {
             board: None,
             params: None,
             stats: LinkStats::default(),
+            accepts: PhantomData,
         }
     }
 
@@ -92,7 +106,7 @@ impl<S: ByteStream, C: MonotonicClock> SerialLink<S, C> {
             let Some(byte) = self.stream.read_byte().map_err(LinkError::Stream)? else {
                 break;
             };
-            match self.rx.push(byte) {
+            match self.rx.push_accepting::<A>(byte) {
                 None => {}
                 Some(Ok(message)) => {
                     self.stats.frames_ok = self.stats.frames_ok.saturating_add(1);
@@ -153,7 +167,7 @@ impl<S: ByteStream, C: MonotonicClock> SerialLink<S, C> {
     }
 }
 
-impl<S: ByteStream, C: MonotonicClock> SensorSource for SerialLink<S, C> {
+impl<S: ByteStream, C: MonotonicClock, A: Accepts> SensorSource for SerialLink<S, C, A> {
     type Error = LinkError<S::Error>;
 
     fn try_recv_sensor_frame(&mut self) -> Result<Option<SensorFrame>, Self::Error> {
@@ -177,7 +191,7 @@ impl<S: ByteStream, C: MonotonicClock> SensorSource for SerialLink<S, C> {
     }
 }
 
-impl<S: ByteStream, C: MonotonicClock> ActuatorSink for SerialLink<S, C> {
+impl<S: ByteStream, C: MonotonicClock, A: Accepts> ActuatorSink for SerialLink<S, C, A> {
     type Error = LinkError<S::Error>;
 
     fn send_actuator_command(&mut self, command: &ActuatorCommand) -> Result<(), Self::Error> {
@@ -185,7 +199,7 @@ impl<S: ByteStream, C: MonotonicClock> ActuatorSink for SerialLink<S, C> {
     }
 }
 
-impl<S: ByteStream, C: MonotonicClock> GroundLink for SerialLink<S, C> {
+impl<S: ByteStream, C: MonotonicClock, A: Accepts> GroundLink for SerialLink<S, C, A> {
     type Error = LinkError<S::Error>;
 
     fn try_recv_mission(&mut self) -> Result<Option<MissionUpload>, Self::Error> {

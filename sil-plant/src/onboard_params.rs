@@ -342,7 +342,7 @@ fn build(v: &VehicleFile, err: &mut impl FnMut(&str, String)) -> VehicleParams {
     // Air and gravity.
     p.air_density_kg_m3 = v.air_density_kg_m3;
     let g = v.structure.gravity_i_m_s2;
-    if g[0] != 0.0 || g[1] != 0.0 || !(g[2] < 0.0) {
+    if g[0] != 0.0 || g[1] != 0.0 || g[2].is_nan() || g[2] >= 0.0 {
         err(
             "structure.gravity_i_m_s2",
             format!("{g:?}: the flight software assumes gravity along -Z of I"),

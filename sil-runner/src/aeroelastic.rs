@@ -122,7 +122,7 @@ fn common(
         flap_right_rad: trim.inputs.flaps.right_rad,
         thrust_n: trim.inputs.thrust_n,
     });
-    let sensors = SensorSuite::new(&sensors_config(&vehicle, noise))
+    let sensors = SensorSuite::new(&sensors_config(vehicle, noise))
         .map_err(|e| setup(format!("[sensors]: {e:?}")))?;
     Ok(Common {
         model,
@@ -202,7 +202,7 @@ fn check_payload(model: &AircraftModel, payload_kg: f64) -> Result<(), PlantFaul
 }
 
 impl FlexiblePlant {
-    /// Trims `vehicle_path` with `payload_kg` at `speed_m_s` and places the trimmed aircraft with
+    /// Trims `vehicle` with `payload_kg` at `speed_m_s` and places the trimmed aircraft with
     /// its root at `root_position_i_m`, ground heading `heading_rad` (χ; ψ = −χ), level.
     #[allow(clippy::too_many_arguments)]
     pub fn trimmed(
@@ -338,7 +338,7 @@ pub struct DeformedPlant {
 }
 
 impl DeformedPlant {
-    /// Trims `vehicle_path` (flexible) with `payload_kg` at `speed_m_s`, freezes the trimmed
+    /// Trims `vehicle` (flexible) with `payload_kg` at `speed_m_s`, freezes the trimmed
     /// shape, and places it with its root at `root_position_i_m`, ground heading `heading_rad`.
     #[allow(clippy::too_many_arguments)]
     pub fn trimmed(

@@ -241,10 +241,12 @@ pub struct StandinPlant {
 }
 
 impl StandinPlant {
-    /// Trimmed straight and level flight at `speed_m_s` with the root at `root_position_i_m`
+    /// The onboard model of `params` with `payload_kg`, in trimmed straight and level flight at
+    /// `speed_m_s` with the root at `root_position_i_m`
     /// and ground-track heading `heading_rad` (χ; ψ = −χ, docs/NOTATION.md). The control period
     /// is `period_ns`, integrated with `substeps` RK4 sub-steps (≥ 1). The initially held
     /// command is the trim.
+    #[allow(clippy::too_many_arguments)]
     pub fn trimmed(
         params: &VehicleParams,
         payload_kg: f64,

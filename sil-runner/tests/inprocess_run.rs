@@ -416,7 +416,7 @@ fn the_scenario_picks_mode_and_plant_unless_the_command_line_overrides() {
 }
 
 #[test]
-fn a_vehicle_is_flown_by_its_numbers_not_its_name() {
+fn the_flight_software_is_configured_by_the_vehicle_files_numbers() {
     let dir = scratch("vehicle-numbers");
     let exe = env!("CARGO_BIN_EXE_sil-runner");
     let scenario_for = |vehicle: &Path, name: &str| {
@@ -451,35 +451,47 @@ fn a_vehicle_is_flown_by_its_numbers_not_its_name() {
     std::fs::copy(repo().join("vehicles/flying-wing.toml"), &copy).unwrap();
     let o = run(&scenario_for(&copy, "copy.toml"));
     assert!(o.status.success(), "{o:?}");
-    // A file named flying-wing.toml with another aircraft's numbers does not.
+    // The file's numbers configure the flight software, whatever its name: another aircraft
+    // under the seed's name flies as that aircraft (the thrust limit comes with the file) ...
     let other = dir.join("flying-wing.toml");
     let text = std::fs::read_to_string(repo().join("vehicles/flying-wing.toml")).unwrap();
     std::fs::write(
         &other,
-        text.replace("max_thrust_n = 200.0", "max_thrust_n = 1e12"),
+        text.replace("max_thrust_n = 200.0", "max_thrust_n = 400.0"),
+    )
+    .unwrap();
+    let o = run(&scenario_for(&other, "renamed.toml"));
+    assert!(o.status.success(), "{o:?}");
+    // ... and one the onboard model cannot represent is refused with the key path.
+    std::fs::write(
+        &other,
+        text.replacen("max_thrust_n = 200.0", "max_thrust_n = 1e12", 1),
     )
     .unwrap();
     let o = run(&scenario_for(&other, "renamed.toml"));
     assert_eq!(o.status.code(), Some(2), "{o:?}");
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("engines[4].max_thrust_n: 1000000000000 in the file"),
+        err.contains(
+            "engines[1].max_thrust_n: the flight software allocates to engines of one thrust limit"
+        ),
         "{err}"
     );
-    // The P&H 2006 vehicle (pods, hung payload) is another aircraft for the flight software.
+    // The P&H 2006 vehicle (pods, hung payload) configures it too, and `check` says so.
     let ph = scenario_for(&repo().join("vehicles/patil-hodges-2006.toml"), "ph.toml");
     let o = run(&ph);
-    assert_eq!(o.status.code(), Some(2), "{o:?}");
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        err.contains("pod count (pods): 3 in the file, 0 on board"),
-        "{err}"
-    );
-    // `check` refuses it too, without flying.
+    assert!(o.status.success(), "{o:?}");
     let o = Command::new(exe).arg("check").arg(&ph).output().unwrap();
+    assert!(o.status.success(), "{o:?}");
+    // `check` refuses what `run` refuses, without flying.
+    let o = Command::new(exe)
+        .arg("check")
+        .arg(scenario_for(&other, "renamed.toml"))
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(1), "{o:?}");
     assert!(
-        String::from_utf8_lossy(&o.stderr).contains("pod count (pods)"),
+        String::from_utf8_lossy(&o.stderr).contains("engines[1].max_thrust_n"),
         "{o:?}"
     );
     let _ = std::fs::remove_dir_all(&dir);

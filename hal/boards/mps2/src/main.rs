@@ -18,6 +18,7 @@ mod vectors;
 use cortex_m_rt::entry;
 use fcs_core::executive::{Executive, Serviced};
 use fcs_core::vehicle::FlightController;
+use hal::codec::FlightComputerKinds;
 use hal::serial::SerialLink;
 
 #[entry]
@@ -36,7 +37,9 @@ fn main() -> ! {
     // SAFETY: unmasking in the NVIC cannot break a critical section here, because PRIMASK
     // (set just above, never cleared) keeps every handler from running.
     unsafe { cortex_m::peripheral::NVIC::unmask(uart::Uart0Rx) };
-    let mut link = SerialLink::new(uart, clock::SysTickClock::new());
+    // Decodes only what a flight computer receives: no ground-side decoders in the image.
+    let mut link =
+        SerialLink::<_, _, FlightComputerKinds>::accepting(uart, clock::SysTickClock::new());
     // The controller (about 20 KB) lives in static storage, not on the stack.
     let Some(slot) = cortex_m::singleton!(CONTROLLER: Option<FlightController<f32>> = None) else {
         halt()
