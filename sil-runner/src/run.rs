@@ -346,6 +346,13 @@ pub struct Summary {
     pub max_abs_delta_r_after_s: Option<AfterValue>,
     /// First time YAW_SATURATED was set (s).
     pub yaw_saturation_time_s: Option<f64>,
+    /// The vehicle file flown.
+    #[serde(default)]
+    pub vehicle: String,
+    /// CRC of the vehicle parameter set the flight software reported flying in its last
+    /// telemetry (`hal::VehicleParams::crc32`); `None` without telemetry.
+    #[serde(default)]
+    pub vehicle_params_crc32: Option<u32>,
     /// Controller step time (µs), measured around `step()`.
     pub controller_step_us: Percentiles,
     /// Steps whose answer missed its deadline: controller time over the control period, or
@@ -898,6 +905,8 @@ pub fn fly(
         final_delta_r_m: last_dr,
         max_abs_delta_r_after_s,
         yaw_saturation_time_s: yaw_sat,
+        vehicle: scenario.vehicle.clone(),
+        vehicle_params_crc32: (telemetry.params_crc32 != 0).then_some(telemetry.params_crc32),
         controller_step_us: percentiles(&mut step_us),
         deadline_misses,
         ipc_round_trip_us: report.map(|_| percentiles(&mut ipc_us)),

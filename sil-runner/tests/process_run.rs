@@ -574,3 +574,27 @@ fn a_killed_plant_process_is_reported_with_the_configured_plant() {
         let _ = std::fs::remove_dir_all(&out);
     }
 }
+
+#[test]
+fn the_ph2006_vehicle_configures_the_flight_software_and_flies_in_lockstep() {
+    // Another aircraft than the seed: original GJ, three pods, the payload hung in the centre
+    // pod. The flight software receives its parameter set over iceoryx2 and reports its CRC.
+    let dir = scratch("ph2006");
+    let mut s = Scenario::load(&repo().join("scenarios/ph2006-climb.toml")).unwrap();
+    s.vehicle = repo().join(&s.vehicle).to_str().unwrap().to_string();
+    let mut o = support::options(&dir, Mode::Lockstep, PlantKind::Aeroelastic);
+    o.end_time_s = Some(60.0);
+    let sum = run_scenario(&s, "ph2006-climb", &o).unwrap();
+    assert_eq!(sum.outcome, Outcome::Completed, "{}", sum.reason);
+    let expected = sil_runner::onboard::load_vehicle(&s).unwrap().params.crc32;
+    assert_eq!(sum.vehicle_params_crc32, Some(expected));
+    // Normal mode flown after Standby, and the commands are those of the in-process run.
+    let inp = scratch("ph2006-inprocess");
+    let mut oi = support::options(&inp, Mode::Inprocess, PlantKind::Aeroelastic);
+    oi.end_time_s = Some(60.0);
+    run_scenario(&s, "ph2006-climb", &oi).unwrap();
+    let commands = |d: &Path| std::fs::read_to_string(d.join("commands.csv")).unwrap();
+    assert_eq!(commands(&dir), commands(&inp));
+    let telemetry = std::fs::read_to_string(dir.join("telemetry.csv")).unwrap();
+    assert!(telemetry.lines().filter(|l| l.contains(",normal,")).count() > 1000);
+}

@@ -253,6 +253,8 @@ pub fn failed_summary(
         final_delta_r_m: None,
         max_abs_delta_r_after_s: None,
         yaw_saturation_time_s: None,
+        vehicle: scenario.vehicle.clone(),
+        vehicle_params_crc32: None,
         controller_step_us: zero,
         deadline_misses: 0,
         ipc_round_trip_us: None,
