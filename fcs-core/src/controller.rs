@@ -468,7 +468,7 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
                 for (j, v) in valid.iter_mut().enumerate().take(stations) {
                     let bit = u32::try_from(j)
                         .ok()
-                        .and_then(|j| 1u32.checked_shl(j))
+                        .and_then(|j| 1u64.checked_shl(j))
                         .unwrap_or(0);
                     *v = *v && (report.strain_station_healthy & bit) != 0;
                 }

@@ -907,7 +907,7 @@ pub fn stations_from_hal<T: Real, const NS: usize, const NN: usize>(
         *k = Vector3::new(T::cast_f32(a), T::cast_f32(b), T::cast_f32(c));
         let bit = u32::try_from(j)
             .ok()
-            .and_then(|j| 1u32.checked_shl(j))
+            .and_then(|j| 1u64.checked_shl(j))
             .unwrap_or(0);
         *v = strain_channel_valid && (strain.station_valid & bit) != 0;
     }

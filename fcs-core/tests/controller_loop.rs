@@ -60,7 +60,7 @@ fn sensor_frame<const NSTRIP: usize>(
     f.time_ns = k * (DT_S * 1e9) as u64;
     f.valid = validity::ALL;
     f.strain.station_count = stations.len() as u32;
-    f.strain.station_valid = (1u32 << stations.len()) - 1;
+    f.strain.station_valid = (1u64 << stations.len()) - 1;
     for (j, sj) in stations.iter().enumerate() {
         f.strain.arc_length_m[j] = *sj as f32;
         f.strain.curvature_b_per_m[j] = [0.0, (1e-7 * jitter(k, j)) as f32, 0.0];
@@ -482,12 +482,10 @@ fn counts_beyond_the_capacities_or_the_frame_are_refused() {
         uniform_wing_config(54, 2, 45.35).unwrap_err(),
         ConfigError::Geometry(GeometryError::BadSize)
     );
-    // 48 stations fit the controller but not a sensor frame (32).
+    // 48 elements with a station on each: the controller's and the sensor frame's capacity.
     let cfg = uniform_wing_config(48, 1, 45.35).unwrap();
-    assert_eq!(
-        FlightController::init(cfg, &mission).unwrap_err(),
-        ConfigError::Geometry(GeometryError::StationsExceedFrame)
-    );
+    assert_eq!(hal::MAX_STRAIN_STATIONS, 48);
+    assert!(FlightController::init(cfg, &mission).is_ok());
     // Counts forced past the capacities, and more strips than the strip capacity.
     let mut cfg = uniform_wing_config(48, 2, 45.35).unwrap();
     cfg.geometry.node_count = vehicle::MAX_NODES + 1;

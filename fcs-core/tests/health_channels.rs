@@ -419,7 +419,7 @@ fn invalid_health_configurations_are_refused() {
     c.airspeed_m_s.min = 70.0;
     assert_eq!(c.validate(), Err(E::Range));
     let mut c = HealthConfig::<f64>::seed();
-    c.min_healthy_strain_stations = 33;
+    c.min_healthy_strain_stations = hal::MAX_STRAIN_STATIONS as u32 + 1;
     assert_eq!(c.validate(), Err(E::StrainStations));
     let mut c = HealthConfig::<f64>::seed();
     c.stuck_min_speed_m_s = -1.0;

@@ -22,7 +22,7 @@ pub fn clean_frame(k: u32) -> SensorFrame {
     f.time_ns = 1_000_000_000 + u64::from(k) * PERIOD_NS;
     f.valid = validity::ALL;
     f.strain.station_count = STATIONS;
-    f.strain.station_valid = (1u32 << STATIONS) - 1;
+    f.strain.station_valid = (1u64 << STATIONS) - 1;
     for j in 0..STATIONS as usize {
         let s = -35.0 + 10.0 * j as f32;
         f.strain.arc_length_m[j] = s;

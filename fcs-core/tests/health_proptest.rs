@@ -43,7 +43,7 @@ fn frame_from_words(w: &[u32]) -> SensorFrame {
     f.valid = next();
     f.time_ns = (u64::from(next()) << 32) | u64::from(next());
     f.strain.station_count = next() % 40;
-    f.strain.station_valid = next();
+    f.strain.station_valid = u64::from(next());
     for j in 0..32 {
         f.strain.arc_length_m[j] = word_f32(next());
         for k in 0..3 {
@@ -123,7 +123,7 @@ fn corrupt(f: &mut SensorFrame, field: u8, value: u32) {
         8 => f.strain.curvature_b_per_m[j][(value % 3) as usize] = v,
         9 => f.strain.arc_length_m[j] = v,
         10 => f.strain.station_count = value % 40,
-        11 => f.strain.station_valid = value,
+        11 => f.strain.station_valid = u64::from(value),
         12 => f.strain.temperature_k[j] = v,
         13 => f.strain.axial_strain[j] = v,
         14 => f.valid = value,

@@ -19,11 +19,9 @@ use iceoryx2::prelude::ZeroCopySend;
 
 /// Number of engines on the flying wing (paper §II, Fig. 1).
 pub const ENGINE_COUNT: usize = 5;
-/// Capacity of the strain-sensor array in a [`SensorFrame`].
-///
-/// 32 stations resolve the first bending modes of a 73-m wing; serde supports arrays up to 32
-/// elements natively, which keeps the wire format plain.
-pub const MAX_STRAIN_STATIONS: usize = 32;
+/// Capacity of the strain-sensor array in a [`SensorFrame`]: a station per element of a
+/// 48-element wing, the flight controller's capacity (`fcs_core::vehicle::MAX_STATIONS`).
+pub const MAX_STRAIN_STATIONS: usize = 48;
 /// Capacity of the waypoint list in a [`PathSpec`].
 pub const MAX_WAYPOINTS: usize = 16;
 /// Version of this message contract; bumped on any incompatible change and carried in every
@@ -68,7 +66,7 @@ pub struct StrainArray {
     /// Number of stations in use (`<= MAX_STRAIN_STATIONS`).
     pub station_count: u32,
     /// Bit `j` set: station `j` delivered a valid sample this frame.
-    pub station_valid: u32,
+    pub station_valid: u64,
     /// Signed arc length of each station from the root along the undeformed reference line (m).
     #[serde(with = "crate::fixed_array")]
     pub arc_length_m: [f32; MAX_STRAIN_STATIONS],

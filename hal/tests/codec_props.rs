@@ -47,7 +47,7 @@ impl Filler<'_> {
         f.valid = self.u32();
         f.time_ns = self.u64();
         f.strain.station_count = self.u32();
-        f.strain.station_valid = self.u32();
+        f.strain.station_valid = u64::from(self.u32());
         for j in 0..MAX_STRAIN_STATIONS {
             f.strain.arc_length_m[j] = self.f32();
             f.strain.curvature_b_per_m[j] = self.v3();

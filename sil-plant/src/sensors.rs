@@ -426,7 +426,7 @@ impl SensorSuite {
             let p = self.params[CH_STRAIN];
             let rng = &mut self.streams[CH_STRAIN];
             let count = f.strain.station_count as usize;
-            let mut station_valid = 0u32;
+            let mut station_valid = 0u64;
             for j in 0..count {
                 let kappa = snap.curvature_at(self.stations[j]);
                 for c in 0..3 {

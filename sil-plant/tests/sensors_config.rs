@@ -109,7 +109,7 @@ thrust_max_n = nan
     );
     // The constructors refuse the same values, with paths relative to the table.
     let mut s = SensorsConfig::default();
-    s.strain.stations_m = vec![0.0; 33];
+    s.strain.stations_m = vec![0.0; hal::MAX_STRAIN_STATIONS + 1];
     let e = SensorSuite::new(&s).unwrap_err();
     assert_eq!(e[0].path, "strain.stations_m");
     let mut a = ActuatorsConfig::default();

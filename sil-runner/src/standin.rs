@@ -410,7 +410,7 @@ impl StandinPlant {
         f.valid = validity::ALL;
         let stations = self.stations_m.len();
         f.strain.station_count = stations as u32;
-        f.strain.station_valid = (1u32 << stations) - 1;
+        f.strain.station_valid = (1u64 << stations) - 1;
         for j in 0..stations {
             let sj = &self.stations_m[j];
             f.strain.arc_length_m[j] = *sj as f32;

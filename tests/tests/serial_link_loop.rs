@@ -56,7 +56,7 @@ fn frame(k: u64) -> SensorFrame {
     f.valid = validity::ALL;
     let stations = seed_params().stations().to_vec();
     f.strain.station_count = stations.len() as u32;
-    f.strain.station_valid = (1u32 << stations.len()) - 1;
+    f.strain.station_valid = (1u64 << stations.len()) - 1;
     for (j, s) in stations.iter().map(|s| *s as f32).enumerate() {
         f.strain.arc_length_m[j] = s;
         f.strain.curvature_b_per_m[j] = [0.0, -1e-3 + 1e-6 * ((k + j as u64) % 5) as f32, 0.0];

@@ -17,7 +17,7 @@
 //!   [`crate::allocation::sanitize`].
 //!
 //! Fixed-size state (one previous frame, a few counters), loops bounded by the channel count
-//! (7) and [`MAX_STRAIN_STATIONS`] (32); no function panics.
+//! (7) and [`MAX_STRAIN_STATIONS`] (48); no function panics.
 
 mod modes;
 mod monitor;

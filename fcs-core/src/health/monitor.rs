@@ -321,7 +321,7 @@ pub struct HealthReport {
     pub sequence: SequenceEvent,
     /// Bit `j`: station `j` is in use, flagged valid, finite and in range (pass this to the
     /// shape reconstruction as the station validity).
-    pub strain_station_healthy: u32,
+    pub strain_station_healthy: u64,
     /// Number of set bits of `strain_station_healthy`.
     pub healthy_strain_stations: u32,
     /// No disqualifying frame fault.
@@ -345,13 +345,13 @@ impl HealthReport {
     }
 
     /// Per-station validity for the shape estimator (`shape::ShapeEstimator::update`): entry `j`
-    /// is bit `j` of [`Self::strain_station_healthy`]; entries beyond 32 are `false`. Assumes
+    /// is bit `j` of [`Self::strain_station_healthy`]; entries beyond the frame's capacity are `false`. Assumes
     /// the onboard geometry's station `j` is the frame's station `j` (set
     /// `expected_strain_stations = NS` so that a different count is reported as malformed).
     pub fn station_valid<const NS: usize>(&self) -> [bool; NS] {
         let mut out = [false; NS];
         for (j, v) in out.iter_mut().enumerate().take(MAX_STRAIN_STATIONS) {
-            *v = self.strain_station_healthy & (1u32 << j) != 0;
+            *v = self.strain_station_healthy & (1u64 << j) != 0;
         }
         out
     }
@@ -683,7 +683,7 @@ impl<T: Real> HealthMonitor<T> {
 
     /// Per-station checks of the strain array: returns the healthy-station mask and the channel
     /// fault bits (`NON_FINITE`, `OUT_OF_RANGE`, `STATION_EXCLUDED`, `MALFORMED`).
-    fn check_strain_stations(&self, frame: &SensorFrame) -> (u32, u32) {
+    fn check_strain_stations(&self, frame: &SensorFrame) -> (u64, u32) {
         let cfg = &self.config;
         let st = &frame.strain;
         let mut faults = 0u32;
@@ -695,7 +695,7 @@ impl<T: Real> HealthMonitor<T> {
             faults |= fault::MALFORMED;
         }
         let n = st.station_count.min(cap) as usize;
-        let mut healthy = 0u32;
+        let mut healthy = 0u64;
         let mut prev_s: Option<f32> = None;
         let rows = st
             .arc_length_m
@@ -705,7 +705,7 @@ impl<T: Real> HealthMonitor<T> {
             .zip(st.temperature_k.iter())
             .take(n);
         for (j, (((s, k), g), temp)) in rows.enumerate() {
-            let bit = 1u32 << j;
+            let bit = 1u64 << j;
             let mut f = 0u32;
             let finite = s.is_finite()
                 && k.iter().all(|x| x.is_finite())

@@ -63,7 +63,7 @@ pub fn level_flight_frame(k: u64) -> SensorFrame {
     f.valid = validity::ALL;
     let stations = seed_stations();
     f.strain.station_count = stations.len() as u32;
-    f.strain.station_valid = (1u32 << stations.len()) - 1;
+    f.strain.station_valid = (1u64 << stations.len()) - 1;
     for (j, s) in stations.iter().map(|s| *s as f32).enumerate() {
         f.strain.arc_length_m[j] = s;
         let bend = -2e-3 * (1.0 - s.abs() / 36.576) + 1e-6 * ((k + j as u64) % 7) as f32;
