@@ -162,8 +162,8 @@ fn main() -> ExitCode {
             let mut failed = false;
             for path in &scenarios {
                 match Scenario::load(path) {
-                    Ok(s) => match sil_runner::onboard::load_vehicle(&s) {
-                        Ok(_) => println!(
+                    Ok(s) => match sil_runner::run::check_setup(&s) {
+                        Ok(()) => println!(
                             "{}: ok — {} (plant {}, mode {}, {} s)",
                             path.display(),
                             s.title,

@@ -40,6 +40,29 @@ pub struct Truth {
     pub mass_kg: f64,
 }
 
+impl Truth {
+    /// The name of the first non-finite field, if any: a state that is not a number is a
+    /// diverged run, however the termination limits are set.
+    pub fn first_non_finite(&self) -> Option<&'static str> {
+        let fields: [(&'static str, &[f64]); 10] = [
+            ("time_s", core::slice::from_ref(&self.time_s)),
+            ("cg_position_i_m", &self.cg_position_i_m),
+            ("root_position_i_m", &self.root_position_i_m),
+            ("euler_mi_rad", &self.euler_mi_rad),
+            ("cg_velocity_i_m_s", &self.cg_velocity_i_m_s),
+            ("cg_velocity_ma_m_s", &self.cg_velocity_ma_m_s),
+            ("omega_ma_rad_s", &self.omega_ma_rad_s),
+            ("airspeed_m_s", core::slice::from_ref(&self.airspeed_m_s)),
+            ("alpha_rad", core::slice::from_ref(&self.alpha_rad)),
+            ("mass_kg", core::slice::from_ref(&self.mass_kg)),
+        ];
+        fields
+            .iter()
+            .find(|(_, v)| v.iter().any(|x| !x.is_finite()))
+            .map(|(name, _)| *name)
+    }
+}
+
 /// Why a plant could not go on (the loop reports it with the simulated time).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct PlantFault {
@@ -116,5 +139,33 @@ impl Plant for StandinPlant {
 
     fn failsafe_command(&self) -> ActuatorCommand {
         self.trim_command()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_non_finite_field_of_the_truth_is_named() {
+        let t = Truth {
+            time_s: 1.0,
+            cg_position_i_m: [0.0; 3],
+            root_position_i_m: [0.0; 3],
+            euler_mi_rad: [0.0; 3],
+            cg_velocity_i_m_s: [0.0; 3],
+            cg_velocity_ma_m_s: [0.0; 3],
+            omega_ma_rad_s: [0.0; 3],
+            airspeed_m_s: 12.0,
+            alpha_rad: 0.05,
+            mass_kg: 700.0,
+        };
+        assert_eq!(t.first_non_finite(), None);
+        let mut bad = t;
+        bad.omega_ma_rad_s[1] = f64::NAN;
+        assert_eq!(bad.first_non_finite(), Some("omega_ma_rad_s"));
+        let mut inf = t;
+        inf.mass_kg = f64::INFINITY;
+        assert_eq!(inf.first_non_finite(), Some("mass_kg"));
     }
 }

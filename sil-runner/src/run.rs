@@ -26,6 +26,7 @@ use crate::recorder::{Recorder, TruthExtra};
 use crate::scenario::{Mode, PathType, Scenario, Structure};
 use crate::standin::{SensorNoise, StandinPlant};
 use fcs_core::Real;
+use fcs_core::controller::ConfigError;
 use fcs_core::vehicle::{self, FlightController};
 use hal::VehicleParams;
 use hal::messages::command_flags;
@@ -417,17 +418,39 @@ pub fn init_controller<T: Real>(
     mission: &MissionUpload,
 ) -> Result<FlightController<T>, RunError> {
     let mut cfg = vehicle::flight_config::<T>(params, T::cast_f32(mission.payload_mass_kg))
-        .map_err(|e| {
-            RunError::Setup(format!(
-                "flight-software configuration refused ({e:?}): {}",
-                fcs_core::controller::ConfigError::describe_code(e.code())
-            ))
-        })?;
+        .map_err(refusal)?;
     if let Some(tau_s) = scenario.controller.mass_estimation_time_constant_s {
         cfg.mass_estimator.time_constant_s = T::cast_f64(tau_s);
     }
-    FlightController::<T>::init(cfg, mission)
-        .map_err(|e| RunError::Setup(format!("controller init: {e:?}")))
+    FlightController::<T>::init(cfg, mission).map_err(refusal)
+}
+
+/// A refusal of the flight software, named by the scenario key it comes from.
+fn refusal(e: ConfigError) -> RunError {
+    let key = match e {
+        ConfigError::Mission | ConfigError::Guidance => "mission",
+        ConfigError::Path(_) => "mission.path",
+        ConfigError::Trim => "mission.speed_m_s",
+        ConfigError::MassEstimator | ConfigError::RateFilter => "controller",
+        _ => "vehicle",
+    };
+    RunError::Unsupported {
+        key: key.into(),
+        message: format!(
+            "the flight software refuses it: {} (code {}, {e:?})",
+            ConfigError::describe_code(e.code()),
+            e.code()
+        ),
+    }
+}
+
+/// `sil-runner check`: everything `run` does before the first step — the scenario, the vehicle
+/// and its parameter set, the plant's trim, the mission and the controller's initialisation —
+/// without flying or writing anything.
+pub fn check_setup(scenario: &Scenario) -> Result<(), RunError> {
+    let options = RunOptions::for_scenario(std::env::temp_dir(), scenario);
+    let prep = prepare(scenario, &options)?;
+    init_controller::<f32>(&prep.vehicle.params, scenario, &prep.mission).map(|_| ())
 }
 
 /// Name of a controller precision in summaries.
@@ -496,10 +519,16 @@ pub struct Prepared {
 pub fn prepare(scenario: &Scenario, options: &RunOptions) -> Result<Prepared, RunError> {
     let vehicle = crate::onboard::load_vehicle(scenario)?;
     let end_time_s = options.end_time_s.unwrap_or(scenario.end_time_s);
-    if !(end_time_s.is_finite() && end_time_s > 0.0) {
+    if !(end_time_s.is_finite()
+        && end_time_s > 0.0
+        && end_time_s <= crate::scenario::MAX_END_TIME_S)
+    {
         return Err(RunError::Unsupported {
             key: "end_time_s".into(),
-            message: format!("{end_time_s} is not a positive duration"),
+            message: format!(
+                "{end_time_s} is not a duration in (0, {}] s",
+                crate::scenario::MAX_END_TIME_S
+            ),
         });
     }
     let period_ns = (1e9 / scenario.control_rate_hz).round() as u64;
@@ -646,8 +675,9 @@ pub fn fly(
     let mut next_event = 0usize;
     let mut mission = prep.mission;
 
-    let mut step_us: Vec<f64> = Vec::with_capacity(steps as usize + 1);
-    let mut ipc_us: Vec<f64> = Vec::with_capacity(steps as usize + 1);
+    // Grown as the run goes (bounded by the end-time limit), not reserved by step count.
+    let mut step_us: Vec<f64> = Vec::new();
+    let mut ipc_us: Vec<f64> = Vec::new();
     let mut deadline_misses = 0u64;
     let mut yaw_sat: Option<f64> = None;
     let mut max_abs_alt = 0.0f64;
@@ -811,6 +841,11 @@ pub fn fly(
         }
 
         // Termination conditions, checked on the recorded step.
+        if let Some(field) = truth.first_non_finite() {
+            outcome = Outcome::Diverged;
+            reason = format!("the plant's state became non-finite ({field}) at t = {t_s} s");
+            break;
+        }
         let term = &scenario.termination;
         if let Some(t_fail) = failed_since
             && t_s - t_fail >= options.post_failure_s - 1e-9

@@ -316,6 +316,12 @@ fn default_initial() -> InitialFile {
     }
 }
 
+/// Longest run (s of simulated time): one day of flight; logs and buffers grow with it.
+pub const MAX_END_TIME_S: f64 = 86_400.0;
+/// Largest |coordinate| of an initial position (m): the local inertial frame is flat, and f32
+/// keeps centimetres only within about 100 km of the GNSS origin.
+pub const MAX_ABS_POSITION_M: f64 = 1.0e5;
+
 impl Validate for Scenario {
     fn validate(&self, v: &mut Validator) {
         if self.title.trim().is_empty() {
@@ -327,10 +333,22 @@ impl Validate for Scenario {
         v.in_range("payload_kg", self.payload_kg, 0.0, 10_000.0);
         v.in_range("control_rate_hz", self.control_rate_hz, 0.1, 1000.0);
         v.positive("end_time_s", self.end_time_s);
+        if self.end_time_s > MAX_END_TIME_S {
+            v.error(
+                "end_time_s",
+                format!(
+                    "must be at most {MAX_END_TIME_S} s (one day), got {}",
+                    self.end_time_s
+                ),
+            );
+        }
         if let Some(rho) = self.air_density_kg_m3 {
             v.in_range("air_density_kg_m3", rho, 0.01, 2.0);
         }
-        v.finite_all("initial.position_i_m", &self.initial.position_i_m);
+        for (k, x) in self.initial.position_i_m.iter().enumerate() {
+            let lim = MAX_ABS_POSITION_M;
+            v.in_range(&format!("initial.position_i_m[{k}]"), *x, -lim, lim);
+        }
         v.in_range(
             "initial.heading_deg",
             self.initial.heading_deg,

@@ -496,3 +496,66 @@ fn the_flight_software_is_configured_by_the_vehicle_files_numbers() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn check_is_runs_set_up_and_refuses_what_run_would_refuse_by_key() {
+    let dir = scratch("check-bounds");
+    let exe = env!("CARGO_BIN_EXE_sil-runner");
+    let shipped = std::fs::read_to_string(repo().join("scenarios/climb-light.toml")).unwrap();
+    let shipped = shipped.replace(
+        "\"vehicles/flying-wing.toml\"",
+        &format!(
+            "{:?}",
+            repo().join("vehicles/flying-wing.toml").to_str().unwrap()
+        ),
+    );
+    let cases = [
+        // Unbounded durations and positions are refused before anything is allocated.
+        (
+            shipped.replace("end_time_s = 600.0", "end_time_s = 1e12"),
+            "end_time_s",
+        ),
+        (
+            shipped.replace(
+                "[mission]",
+                "[initial]\nposition_i_m = [1e300, 0.0, 0.0]\n\n[mission]",
+            ),
+            "initial.position_i_m[0]",
+        ),
+        // A degenerate path (refused by the scenario checks or the flight software's init).
+        (
+            shipped.replace("to_i_m = [0.0, 1000.0]", "to_i_m = [0.0, 0.0]"),
+            "mission.path",
+        ),
+    ];
+    for (i, (text, key)) in cases.iter().enumerate() {
+        let p = dir.join(format!("case{i}.toml"));
+        std::fs::write(&p, text).unwrap();
+        let o = Command::new(exe).arg("check").arg(&p).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "case {i}: {o:?}");
+        assert!(err.contains(key), "case {i}: {err}");
+    }
+    // --end-time-s on the command line is bounded the same way.
+    let p = dir.join("ok.toml");
+    std::fs::write(&p, &shipped).unwrap();
+    let o = Command::new(exe)
+        .args([
+            "run",
+            p.to_str().unwrap(),
+            "--mode",
+            "inprocess",
+            "--end-time-s",
+            "1e12",
+        ])
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{o:?}");
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("end_time_s"),
+        "{o:?}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
