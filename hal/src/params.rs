@@ -278,27 +278,25 @@ fn all(values: &[f64], test: fn(f64) -> bool) -> bool {
     values.iter().all(|x| test(*x))
 }
 
+impl HalfWingParams {
+    /// No length, no kinks.
+    pub const EMPTY: Self = Self {
+        tip_abs_arc_length_m: 0.0,
+        kink_count: 0,
+        kinks: [KinkParams {
+            abs_arc_length_m: 0.0,
+            dihedral_rad: 0.0,
+        }; MAX_PARAM_KINKS],
+    };
+}
+
 impl VehicleParams {
     /// An empty set (no nodes): refused by [`check`](Self::check).
     pub const EMPTY: Self = Self {
         format_version: PARAMS_FORMAT_VERSION,
         crc32: 0,
-        right: HalfWingParams {
-            tip_abs_arc_length_m: 0.0,
-            kink_count: 0,
-            kinks: [KinkParams {
-                abs_arc_length_m: 0.0,
-                dihedral_rad: 0.0,
-            }; MAX_PARAM_KINKS],
-        },
-        left: HalfWingParams {
-            tip_abs_arc_length_m: 0.0,
-            kink_count: 0,
-            kinks: [KinkParams {
-                abs_arc_length_m: 0.0,
-                dihedral_rad: 0.0,
-            }; MAX_PARAM_KINKS],
-        },
+        right: HalfWingParams::EMPTY,
+        left: HalfWingParams::EMPTY,
         node_count: 0,
         node_arc_length_m: [0.0; MAX_PARAM_NODES],
         station_count: 0,

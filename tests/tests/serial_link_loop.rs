@@ -43,6 +43,27 @@ impl MonotonicClock for TickClock {
     }
 }
 
+/// The ground and flight ends of one in-memory serial line.
+fn linked_pair() -> (Link, Link) {
+    let a_to_b = Rc::new(RefCell::new(VecDeque::new()));
+    let b_to_a = Rc::new(RefCell::new(VecDeque::new()));
+    let ground = SerialLink::new(
+        Pipe {
+            rx: b_to_a.clone(),
+            tx: a_to_b.clone(),
+        },
+        TickClock::default(),
+    );
+    let flight = SerialLink::new(
+        Pipe {
+            rx: a_to_b,
+            tx: b_to_a,
+        },
+        TickClock::default(),
+    );
+    (ground, flight)
+}
+
 fn seed_params() -> VehicleParams {
     let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../vehicles/flying-wing.toml");
     let v = sil_plant::vehicle_file::VehicleFile::load(&p).unwrap();
@@ -81,22 +102,7 @@ fn controller_over_the_serial_link_matches_direct_calls_bit_for_bit() {
         path: PathSpec::circle([3048.0, 0.0], 3048.0, TurnDirection::Clockwise),
         ..MissionUpload::default()
     };
-    let a_to_b = Rc::new(RefCell::new(VecDeque::new()));
-    let b_to_a = Rc::new(RefCell::new(VecDeque::new()));
-    let mut ground = SerialLink::new(
-        Pipe {
-            rx: b_to_a.clone(),
-            tx: a_to_b.clone(),
-        },
-        TickClock::default(),
-    );
-    let mut flight = SerialLink::new(
-        Pipe {
-            rx: a_to_b,
-            tx: b_to_a,
-        },
-        TickClock::default(),
-    );
+    let (mut ground, mut flight) = linked_pair();
 
     let cfg = flight_config::<f32>(&seed_params(), 45.35).unwrap();
     let mut direct = FlightController::<f32>::init(cfg, &mission).unwrap();
@@ -180,22 +186,7 @@ fn answer(ground: &mut Link) -> (Telemetry, hal::BoardReport, ActuatorCommand) {
 
 #[test]
 fn the_executive_flies_only_a_valid_parameter_set_and_then_like_direct_calls() {
-    let a_to_b = Rc::new(RefCell::new(VecDeque::new()));
-    let b_to_a = Rc::new(RefCell::new(VecDeque::new()));
-    let mut ground = SerialLink::new(
-        Pipe {
-            rx: b_to_a.clone(),
-            tx: a_to_b.clone(),
-        },
-        TickClock::default(),
-    );
-    let mut flight = SerialLink::new(
-        Pipe {
-            rx: a_to_b,
-            tx: b_to_a,
-        },
-        TickClock::default(),
-    );
+    let (mut ground, mut flight) = linked_pair();
     let mut slot: Box<Option<FlightController<f32>>> = Box::new(None);
     let mut exec = Executive::new(&mut slot, Ticks, NoStack);
     let mission = MissionUpload {
