@@ -21,6 +21,9 @@ use fcs_core::vehicle::FlightController;
 use hal::codec::FlightComputerKinds;
 use hal::serial::SerialLink;
 
+/// The board's link: UART0, timed by SysTick, decoding what a flight computer receives.
+type Link = SerialLink<uart::CmsdkUart, clock::SysTickClock, FlightComputerKinds>;
+
 #[entry]
 fn main() -> ! {
     // First, before anything else uses the stack below main's frame.
@@ -37,17 +40,22 @@ fn main() -> ! {
     // SAFETY: unmasking in the NVIC cannot break a critical section here, because PRIMASK
     // (set just above, never cleared) keeps every handler from running.
     unsafe { cortex_m::peripheral::NVIC::unmask(uart::Uart0Rx) };
-    // Decodes only what a flight computer receives: no ground-side decoders in the image.
-    let mut link =
-        SerialLink::<_, _, FlightComputerKinds>::accepting(uart, clock::SysTickClock::new());
-    // The controller (about 20 KB) lives in static storage, not on the stack.
+    // Decodes only what a flight computer receives: no ground-side decoders in the image. The
+    // link (its receive buffer and one-deep message slots, about 8 KB) lives in static
+    // storage: on main's stack it would sit under the controller's initialisation.
+    let Some(link) = cortex_m::singleton!(
+        LINK: Link = SerialLink::accepting(uart, clock::SysTickClock::new())
+    ) else {
+        halt()
+    };
+    // The controller (about 39 KB) lives in static storage, not on the stack.
     let Some(slot) = cortex_m::singleton!(CONTROLLER: Option<FlightController<f32>> = None) else {
         halt()
     };
     let mut executive = Executive::new(slot, counter, probe);
     loop {
         // A link error is a UART error, which this UART cannot report; keep serving.
-        if let Ok(Serviced::Idle) = executive.service(&mut link) {
+        if let Ok(Serviced::Idle) = executive.service(link) {
             link.stream_mut().wait_for_byte();
         }
     }
