@@ -21,7 +21,11 @@ use std::process::ExitCode;
 #[derive(Parser)]
 #[command(
     name = "sil-runner",
-    about = "SIL orchestration for the flexible-flying-wing flight-control stack"
+    about = "SIL orchestration for the flexible-flying-wing flight-control stack",
+    after_help = "Exit status of run and check: 0 completed or saturated (check: every file \
+                  valid); 1 diverged; 2 bad input (scenario, vehicle, options; the key path is \
+                  printed) or an output error; 3 a process failed; 130 interrupted. campaign: 0 \
+                  when every run matches its expectation (docs/campaigns.md)."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -183,7 +187,8 @@ fn main() -> ExitCode {
                 }
             }
             if failed {
-                ExitCode::FAILURE
+                // Bad input, as `run` reports the same file.
+                ExitCode::from(2)
             } else {
                 ExitCode::SUCCESS
             }

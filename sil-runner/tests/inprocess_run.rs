@@ -489,7 +489,7 @@ fn the_flight_software_is_configured_by_the_vehicle_files_numbers() {
         .arg(scenario_for(&other, "renamed.toml"))
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(1), "{o:?}");
+    assert_eq!(o.status.code(), Some(2), "{o:?}");
     assert!(
         String::from_utf8_lossy(&o.stderr).contains("engines[1].max_thrust_n"),
         "{o:?}"
@@ -533,7 +533,7 @@ fn check_is_runs_set_up_and_refuses_what_run_would_refuse_by_key() {
         std::fs::write(&p, text).unwrap();
         let o = Command::new(exe).arg("check").arg(&p).output().unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(1), "case {i}: {o:?}");
+        assert_eq!(o.status.code(), Some(2), "case {i}: {o:?}");
         assert!(err.contains(key), "case {i}: {err}");
     }
     // --end-time-s on the command line is bounded the same way.
