@@ -259,21 +259,23 @@ fn main() -> ExitCode {
                         summary.real_time_factor
                     );
                     println!("  plant: {}; mode: {}", summary.plant, summary.mode);
+                    let metres =
+                        |x: Option<f64>| x.map_or("n/a".to_string(), |v| format!("{v:.4} m"));
                     println!(
-                        "  altitude error: final {:.4} m, max |.| {:.4} m{}",
-                        summary.final_altitude_error_m,
-                        summary.max_abs_altitude_error_m,
+                        "  altitude error: final {}, max |.| {}{}",
+                        metres(summary.final_altitude_error_m),
+                        metres(summary.max_abs_altitude_error_m),
                         summary
                             .final_delta_r_m
                             .map_or(String::new(), |d| format!("; final delta R {d:.3} m"))
                     );
-                    println!(
-                        "  controller step: p50 {:.1} us, p99 {:.1} us, max {:.1} us; outputs in {}",
-                        summary.controller_step_us.p50,
-                        summary.controller_step_us.p99,
-                        summary.controller_step_us.max,
-                        out.display()
-                    );
+                    let step = summary.controller_step_us.map_or("n/a".to_string(), |p| {
+                        format!(
+                            "p50 {:.1} us, p99 {:.1} us, max {:.1} us",
+                            p.p50, p.p99, p.max
+                        )
+                    });
+                    println!("  controller step: {step}; outputs in {}", out.display());
                     if let Some(p) = &summary.processes {
                         println!(
                             "  processes: plant {}, fcs {}; ipc round trip p50 {:.1} us",

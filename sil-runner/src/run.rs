@@ -335,12 +335,12 @@ pub struct Summary {
     pub wall_time_s: f64,
     /// sim_time_s / wall_time_s.
     pub real_time_factor: f64,
-    /// Commanded cg altitude (m).
-    pub altitude_cmd_m: f64,
-    /// h − h_c at the end (m).
-    pub final_altitude_error_m: f64,
-    /// max |h − h_c| over the run (m).
-    pub max_abs_altitude_error_m: f64,
+    /// Commanded cg altitude (m); `None` (null) when no step was recorded.
+    pub altitude_cmd_m: Option<f64>,
+    /// h − h_c at the last recorded step (m); `None` (null) when none was recorded.
+    pub final_altitude_error_m: Option<f64>,
+    /// max |h − h_c| over the recorded steps (m); `None` (null) when none was recorded.
+    pub max_abs_altitude_error_m: Option<f64>,
     /// ΔR at the end (circles, m).
     pub final_delta_r_m: Option<f64>,
     /// max |ΔR| over the second half of the run (circles).
@@ -354,8 +354,9 @@ pub struct Summary {
     /// telemetry (`hal::VehicleParams::crc32`); `None` without telemetry.
     #[serde(default)]
     pub vehicle_params_crc32: Option<u32>,
-    /// Controller step time (µs), measured around `step()`.
-    pub controller_step_us: Percentiles,
+    /// Controller step time (µs), measured around `step()`; `None` (null) when the flight
+    /// software's figures are lost (never zeros standing for a measurement).
+    pub controller_step_us: Option<Percentiles>,
     /// Steps whose answer missed its deadline: controller time over the control period, or
     /// (realtime) no answer within the answer budget.
     pub deadline_misses: u64,
@@ -934,15 +935,15 @@ pub fn fly(
         } else {
             f64::INFINITY
         },
-        altitude_cmd_m,
-        final_altitude_error_m: last_alt_err,
-        max_abs_altitude_error_m: max_abs_alt,
+        altitude_cmd_m: Some(altitude_cmd_m),
+        final_altitude_error_m: (recorded > 0).then_some(last_alt_err),
+        max_abs_altitude_error_m: (recorded > 0).then_some(max_abs_alt),
         final_delta_r_m: last_dr,
         max_abs_delta_r_after_s,
         yaw_saturation_time_s: yaw_sat,
         vehicle: scenario.vehicle.clone(),
         vehicle_params_crc32: (telemetry.params_crc32 != 0).then_some(telemetry.params_crc32),
-        controller_step_us: percentiles(&mut step_us),
+        controller_step_us: (!step_us.is_empty()).then(|| percentiles(&mut step_us)),
         deadline_misses,
         ipc_round_trip_us: report.map(|_| percentiles(&mut ipc_us)),
         unanswered_frames: unanswered,

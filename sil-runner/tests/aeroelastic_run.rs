@@ -28,8 +28,11 @@ fn aeroelastic_plant_flies_in_process_and_lockstep_identically() {
         assert_eq!(r.plant, "aeroelastic-flexible");
         assert_eq!(r.steps, 401);
         // Commanded 12.19 m above the trim: the error starts at −12.19 m and must not grow.
-        assert!((r.max_abs_altitude_error_m - 12.19).abs() < 0.01, "{r:?}");
-        assert!(r.final_altitude_error_m > -12.19, "{r:?}");
+        assert!(
+            (r.max_abs_altitude_error_m.unwrap() - 12.19).abs() < 0.01,
+            "{r:?}"
+        );
+        assert!(r.final_altitude_error_m.unwrap() > -12.19, "{r:?}");
     }
     for f in ["truth.csv", "commands.csv", "telemetry.csv", "sensors.csv"] {
         let (x, y) = (
@@ -48,6 +51,6 @@ fn aeroelastic_plant_flies_in_process_and_lockstep_identically() {
     .unwrap();
     assert_eq!(rd.outcome, Outcome::Completed, "{rd:?}");
     assert_ne!(rd.plant, ra.plant);
-    assert!(rd.final_altitude_error_m > -12.19, "{rd:?}");
+    assert!(rd.final_altitude_error_m.unwrap() > -12.19, "{rd:?}");
     let _ = std::fs::remove_dir_all(&base);
 }

@@ -93,9 +93,12 @@ fn climb_follows_the_first_order_altitude_law() {
     assert!(worst_late < 0.1, "max deviation after 60 s {worst_late} m");
     // Summary: h − h_c at 120 s is −12.19 e^{−(120 − t_normal)/100} within the same tolerance.
     let ideal = -12.19 * (-(120.0 - t_normal) / 100.0f64).exp();
-    assert!((sum.final_altitude_error_m - ideal).abs() < 0.1, "{sum:?}");
     assert!(
-        (sum.max_abs_altitude_error_m - 12.19).abs() < 0.01,
+        (sum.final_altitude_error_m.unwrap() - ideal).abs() < 0.1,
+        "{sum:?}"
+    );
+    assert!(
+        (sum.max_abs_altitude_error_m.unwrap() - 12.19).abs() < 0.01,
         "{sum:?}"
     );
     assert!(sum.final_delta_r_m.is_none() && sum.yaw_saturation_time_s.is_none());
@@ -323,7 +326,7 @@ fn a_circle_entered_from_off_the_path_is_captured_where_commanded() {
     // is the commanded one in inertial coordinates (not shifted by the start point).
     let dr = sum.final_delta_r_m.unwrap();
     assert!(dr.abs() < 0.5, "{dr}");
-    assert!(sum.max_abs_altitude_error_m < 0.05, "{sum:?}");
+    assert!(sum.max_abs_altitude_error_m.unwrap() < 0.05, "{sum:?}");
     let _ = std::fs::remove_dir_all(&out);
 }
 

@@ -150,7 +150,7 @@ fn lockstep_is_byte_identical_to_inprocess_and_to_itself() {
         assert_eq!(x.final_altitude_error_m, r.final_altitude_error_m);
         let ipc = x.ipc_round_trip_us.expect("ipc figures");
         assert!(ipc.p50 > 0.0 && ipc.p50 < 5000.0, "{ipc:?}");
-        assert!(x.controller_step_us.p50 > 0.0);
+        assert!(x.controller_step_us.unwrap().p50 > 0.0);
         assert_clean(x);
         let p = x.processes.as_ref().unwrap();
         assert_eq!(p.plant.exit_code, Some(0));

@@ -28,9 +28,8 @@ use crate::link::{
     LockstepLink, MonitorReport, PlantChannels, RealtimeLink, TRUTH_QOS, TruthSample, truth_seq,
 };
 use crate::run::{
-    FcsReport, Outcome, Percentiles, Precision, ProcessExit, ProcessesReport, RunError, RunOptions,
-    Summary, fly, init_controller, plant_identity, precision_name, prepare, progress_bar,
-    write_summary,
+    FcsReport, Outcome, Precision, ProcessExit, ProcessesReport, RunError, RunOptions, Summary,
+    fly, init_controller, plant_identity, precision_name, prepare, progress_bar, write_summary,
 };
 use crate::scenario::{Mode, Scenario};
 use fcs_core::Real;
@@ -228,11 +227,6 @@ pub fn failed_summary(
     options: &RunOptions,
     reason: String,
 ) -> Summary {
-    let zero = Percentiles {
-        p50: 0.0,
-        p99: 0.0,
-        max: 0.0,
-    };
     let (plant, plant_note) = plant_identity(options.plant, scenario.structure);
     Summary {
         scenario: name.into(),
@@ -247,15 +241,15 @@ pub fn failed_summary(
         sim_time_s: 0.0,
         wall_time_s: 0.0,
         real_time_factor: 0.0,
-        altitude_cmd_m: 0.0,
-        final_altitude_error_m: 0.0,
-        max_abs_altitude_error_m: 0.0,
+        altitude_cmd_m: None,
+        final_altitude_error_m: None,
+        max_abs_altitude_error_m: None,
         final_delta_r_m: None,
         max_abs_delta_r_after_s: None,
         yaw_saturation_time_s: None,
         vehicle: scenario.vehicle.clone(),
         vehicle_params_crc32: None,
-        controller_step_us: zero,
+        controller_step_us: None,
         deadline_misses: 0,
         ipc_round_trip_us: None,
         unanswered_frames: 0,
@@ -269,12 +263,48 @@ pub fn failed_summary(
     }
 }
 
-/// (data rows, time of the last row in s) of `DIR/truth.csv`, if it has a row.
-fn truth_rows(dir: &Path) -> Option<(u64, f64)> {
+/// What `DIR/truth.csv` says about a run whose plant wrote no summary.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct TruthLog {
+    rows: u64,
+    t_last_s: f64,
+    altitude_cmd_m: f64,
+    final_altitude_error_m: f64,
+    max_abs_altitude_error_m: f64,
+}
+
+/// The figures of `DIR/truth.csv` (whole rows only: a row cut short by the failure is
+/// skipped), if it has one.
+fn truth_log(dir: &Path) -> Option<TruthLog> {
     let text = std::fs::read_to_string(dir.join("truth.csv")).ok()?;
-    let rows: Vec<&str> = text.lines().skip(1).filter(|l| !l.is_empty()).collect();
-    let t_last_s = rows.last()?.split(',').next()?.parse().ok()?;
-    Some((rows.len() as u64, t_last_s))
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next()?.split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name);
+    let (t, cmd, err) = (
+        col("time_s")?,
+        col("altitude_cmd_m")?,
+        col("altitude_error_m")?,
+    );
+    let mut log: Option<TruthLog> = None;
+    for line in lines {
+        let cells: Vec<&str> = line.split(',').collect();
+        if cells.len() != header.len() {
+            continue;
+        }
+        let num = |i: usize| cells[i].parse::<f64>().ok();
+        let (Some(t_s), Some(c), Some(e)) = (num(t), num(cmd), num(err)) else {
+            continue;
+        };
+        let max = log.map_or(0.0, |l| l.max_abs_altitude_error_m).max(e.abs());
+        log = Some(TruthLog {
+            rows: log.map_or(0, |l| l.rows) + 1,
+            t_last_s: t_s,
+            altitude_cmd_m: c,
+            final_altitude_error_m: e,
+            max_abs_altitude_error_m: max,
+        });
+    }
+    log
 }
 
 /// Run `scenario` as two processes (lockstep or realtime; module docs). Always reaps both
@@ -490,10 +520,14 @@ pub fn run_processes(
                 options,
                 format!("plant process {}: {last}", plant_exit.status),
             );
-            // The rows the plant wrote before it died are kept (flushed row by row).
-            if let Some((rows, t_last_s)) = truth_rows(&out) {
-                s.steps = rows;
-                s.sim_time_s = t_last_s;
+            // The rows the plant wrote before it died are kept (flushed row by row); the
+            // summary's figures come from them, or stay null.
+            if let Some(log) = truth_log(&out) {
+                s.steps = log.rows;
+                s.sim_time_s = log.t_last_s;
+                s.altitude_cmd_m = Some(log.altitude_cmd_m);
+                s.final_altitude_error_m = Some(log.final_altitude_error_m);
+                s.max_abs_altitude_error_m = Some(log.max_abs_altitude_error_m);
             }
             s
         }
@@ -740,4 +774,45 @@ fn fcs_generic<T: Real>(
     std::fs::write(out.join("fcs_stats.json"), json + "\n").map_err(|e| e.to_string())?;
     eprintln!("fcs: {} steps, {:?}", report.steps, result);
     result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_lost_plant_summary_is_rebuilt_from_whole_truth_rows_or_left_null() {
+        let dir = std::env::temp_dir().join(format!("sil-truth-log-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        assert_eq!(truth_log(&dir), None);
+        let header = crate::recorder::truth_header().join(",");
+        let cols = header.split(',').count();
+        let row = |t: f64, cmd: f64, err: f64| {
+            let mut cells = vec!["0".to_string(); cols];
+            let h: Vec<&str> = header.split(',').collect();
+            for (name, v) in [
+                ("time_s", t),
+                ("altitude_cmd_m", cmd),
+                ("altitude_error_m", err),
+            ] {
+                let i = h.iter().position(|x| *x == name).unwrap();
+                cells[i] = v.to_string();
+            }
+            cells.join(",")
+        };
+        // Two whole rows and one cut short by the failure.
+        let text = format!(
+            "{header}\n{}\n{}\n0.1,5",
+            row(0.0, 12.19, -12.19),
+            row(0.05, 12.19, -1.254)
+        );
+        std::fs::write(dir.join("truth.csv"), text).unwrap();
+        let log = truth_log(&dir).unwrap();
+        assert_eq!(log.rows, 2);
+        assert_eq!(log.t_last_s, 0.05);
+        assert_eq!(log.final_altitude_error_m, -1.254);
+        assert_eq!(log.max_abs_altitude_error_m, 12.19);
+        assert_eq!(log.altitude_cmd_m, 12.19);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }
