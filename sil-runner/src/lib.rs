@@ -16,5 +16,6 @@ pub mod recorder;
 pub mod run;
 pub mod scenario;
 pub mod standin;
+pub mod summary;
 
 pub use run::{Outcome, RunError, RunOptions, Summary, run_scenario};

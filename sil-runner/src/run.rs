@@ -20,11 +20,16 @@
 //! `mission.altitude_m − z_root(0)` from the initial trim; altitude errors are h_cg − h_c.
 
 use crate::faults::Faults;
-use crate::link::{Answer, ControllerLink, InprocessLink, PlantLinkReport, TruthSample};
+use crate::link::{Answer, ControllerLink, InprocessLink, TruthSample};
 use crate::plant::{Plant, Truth};
 use crate::recorder::{Recorder, TruthExtra};
 use crate::scenario::{Mode, PathType, Scenario, Structure};
 use crate::standin::{SensorNoise, StandinPlant};
+use crate::summary::percentiles;
+pub use crate::summary::{
+    AfterValue, FailsafeCommand, FailsafeReport, FcsReport, Outcome, Percentiles, ProcessExit,
+    ProcessesReport, Summary, TransportReport, write_summary,
+};
 use fcs_core::Real;
 use fcs_core::controller::ConfigError;
 use fcs_core::vehicle::{self, FlightController};
@@ -33,7 +38,7 @@ use hal::messages::command_flags;
 use hal::{MissionUpload, Telemetry};
 use serde::{Deserialize, Serialize};
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// Precision of the flight controller (the plant is always f64).
@@ -175,214 +180,6 @@ impl From<std::io::Error> for RunError {
     }
 }
 
-/// How a run ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Outcome {
-    /// Reached `end_time_s`.
-    Completed,
-    /// Stopped by `stop_when_centre_thrust_zero` (an expected outcome of the 3048-m case).
-    Saturated,
-    /// Non-finite state or an error limit exceeded.
-    Diverged,
-    /// The flight software or the plant process failed (died, stopped answering); `reason`
-    /// names the process and its exit status or signal.
-    ProcessFailed,
-    /// Stopped by SIGINT / SIGTERM (Ctrl-C) of the runner.
-    Interrupted,
-}
-
-/// p50 / p99 / max of a duration (µs).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Percentiles {
-    /// Median (µs).
-    pub p50: f64,
-    /// 99th percentile (µs).
-    pub p99: f64,
-    /// Maximum (µs).
-    pub max: f64,
-}
-
-/// Max |ΔR| after a time (circles).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct AfterValue {
-    /// Start of the window (s).
-    pub after_s: f64,
-    /// max |ΔR| over t ≥ after_s (m).
-    pub value_m: f64,
-}
-
-/// How the flight software was lost and what the plant did about it.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct FailsafeReport {
-    /// Simulated time of the first frame the lost flight software did not answer (s).
-    pub lost_at_s: Option<f64>,
-    /// Cause as the plant saw it.
-    pub cause: String,
-    /// Simulated time the failsafe command was first applied (s), if it was.
-    pub applied_at_s: Option<f64>,
-    /// The failsafe command's thrusts (N) and flaps (rad), for the record.
-    pub command: FailsafeCommand,
-}
-
-/// A failsafe command in plain numbers.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct FailsafeCommand {
-    /// Engine thrusts 0 … 4 (N).
-    pub thrust_n: [f32; 5],
-    /// Left flap (rad).
-    pub flap_left_rad: f32,
-    /// Right flap (rad).
-    pub flap_right_rad: f32,
-}
-
-/// Exit of one child process (process modes).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ProcessExit {
-    /// Process id.
-    pub pid: u32,
-    /// Exit code, if it exited.
-    pub exit_code: Option<i32>,
-    /// Terminating signal, if it was killed.
-    pub signal: Option<i32>,
-    /// Human-readable status ("exited 0", "killed by signal 9 (SIGKILL)", "killed by the runner").
-    pub status: String,
-    /// Its stderr log in the output directory.
-    pub log: String,
-}
-
-/// The processes of a lockstep / realtime run.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ProcessesReport {
-    /// iceoryx2 run id (namespace prefix `flexwing_<run_id>_`).
-    pub run_id: String,
-    /// The plant process.
-    pub plant: ProcessExit,
-    /// The flight-software process.
-    pub fcs: ProcessExit,
-    /// CPU pinning of plant and flight software (realtime; lockstep: the placements and moves
-    /// of `process::LockstepPinning`), or why there is none.
-    pub pinning: String,
-    /// Dead nodes cleaned up after the children exited.
-    pub dead_nodes_cleaned: usize,
-    /// Result of retiring the namespace ("retired" or the error).
-    pub namespace: String,
-    /// Wall time from spawning the children to their exit and the clean-up (s): the loop time
-    /// (`wall_time_s`) plus start-up (spawn, trim, transport set-up) and shut-down.
-    pub runner_wall_time_s: f64,
-}
-
-/// The flight-software process's view of the transport (`fcs_stats.json`).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct FcsReport {
-    /// Sensor frames received (by `seq`).
-    pub sensor_frames: crate::link::MonitorReport,
-    /// Frames stepped.
-    pub steps: u64,
-    /// Frames skipped because their seq was not newer than the last stepped one.
-    pub skipped_frames: u64,
-    /// Missions accepted.
-    pub missions: u64,
-    /// Mission uploads refused by the controller.
-    pub missions_refused: u64,
-    /// Commands deliberately not sent / sent twice by fault injection.
-    pub injected_dropped_commands: u64,
-    /// Commands sent twice by fault injection.
-    pub injected_duplicated_commands: u64,
-    /// CPU pinning result.
-    pub pinning: String,
-}
-
-/// Sequence monitors and transport counters of all three processes.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct TransportReport {
-    /// Plant side (commands, telemetry).
-    pub plant: Option<PlantLinkReport>,
-    /// Flight-software side (sensor frames); `None` when it could not report (killed).
-    pub fcs: Option<FcsReport>,
-    /// Runner side: telemetry received.
-    pub runner_telemetry: Option<crate::link::MonitorReport>,
-    /// Faults injected (test-only).
-    pub faults_injected: Faults,
-}
-
-/// `summary.json`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Summary {
-    /// Scenario name (file stem).
-    pub scenario: String,
-    /// Scenario title.
-    pub title: String,
-    /// Plant flown.
-    pub plant: String,
-    /// A reminder of what the plant is.
-    pub plant_note: String,
-    /// Structure the scenario asked for (the stand-in flies the undeformed rigid wing for both).
-    pub structure_requested: String,
-    /// Pacing mode.
-    pub mode: String,
-    /// Controller precision.
-    pub controller_precision: String,
-    /// How the run ended.
-    pub outcome: Outcome,
-    /// Why (human-readable; includes time and cause for diverged/saturated).
-    pub reason: String,
-    /// Simulated time reached (s).
-    pub sim_time_s: f64,
-    /// Wall-clock time of the plant's stepping loop (s), in every mode (start-up and shut-down
-    /// of the process modes are in `processes.runner_wall_time_s`); the runner's own time when
-    /// the plant wrote no summary.
-    pub wall_time_s: f64,
-    /// sim_time_s / wall_time_s.
-    pub real_time_factor: f64,
-    /// Commanded cg altitude (m); `None` (null) when no step was recorded.
-    pub altitude_cmd_m: Option<f64>,
-    /// h − h_c at the last recorded step (m); `None` (null) when none was recorded.
-    pub final_altitude_error_m: Option<f64>,
-    /// max |h − h_c| over the recorded steps (m); `None` (null) when none was recorded.
-    pub max_abs_altitude_error_m: Option<f64>,
-    /// ΔR at the end (circles, m).
-    pub final_delta_r_m: Option<f64>,
-    /// max |ΔR| over the second half of the run (circles).
-    pub max_abs_delta_r_after_s: Option<AfterValue>,
-    /// First time YAW_SATURATED was set (s).
-    pub yaw_saturation_time_s: Option<f64>,
-    /// The vehicle file flown.
-    #[serde(default)]
-    pub vehicle: String,
-    /// CRC of the vehicle parameter set the flight software reported flying in its last
-    /// telemetry (`hal::VehicleParams::crc32`); `None` without telemetry.
-    #[serde(default)]
-    pub vehicle_params_crc32: Option<u32>,
-    /// Controller step time (µs), measured around `step()`; `None` (null) when the flight
-    /// software's figures are lost (never zeros standing for a measurement).
-    pub controller_step_us: Option<Percentiles>,
-    /// Steps whose answer missed its deadline: controller time over the control period, or
-    /// (realtime) no answer within the answer budget.
-    pub deadline_misses: u64,
-    /// IPC round trip (µs): frame published → command received, minus the controller's own
-    /// step time and the plant's own work overlapped with the wait (lockstep row writing,
-    /// `ControllerLink::exchange_overlapped`); none in-process.
-    pub ipc_round_trip_us: Option<Percentiles>,
-    /// Frames without an answer (late, dropped, or after the controller was lost).
-    pub unanswered_frames: u64,
-    /// Set when the flight software was lost.
-    pub failsafe: Option<FailsafeReport>,
-    /// Process exits (process modes).
-    pub processes: Option<ProcessesReport>,
-    /// Sequence monitors (process modes).
-    pub transport: Option<TransportReport>,
-    /// Control steps recorded.
-    pub steps: u64,
-    /// Control rate (Hz).
-    pub control_rate_hz: f64,
-    /// RK4 sub-steps per control interval.
-    pub substeps: usize,
-    /// PIL: what was measured on the emulated flight processor (`None` in the other modes).
-    #[serde(default)]
-    pub target: Option<crate::pil::TargetReport>,
-}
-
 /// Run `scenario` (named `name`, for the summary) with `options`; writes the outputs into
 /// `options.out_dir` and returns the summary (also written as `summary.json`).
 pub fn run_scenario(
@@ -466,23 +263,6 @@ fn structure_name(s: Structure) -> &'static str {
     match s {
         Structure::Flexible => "flexible",
         Structure::Deformed => "deformed",
-    }
-}
-
-fn percentiles(v: &mut [f64]) -> Percentiles {
-    if v.is_empty() {
-        return Percentiles {
-            p50: 0.0,
-            p99: 0.0,
-            max: 0.0,
-        };
-    }
-    v.sort_by(f64::total_cmp);
-    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
-    Percentiles {
-        p50: at(0.5),
-        p99: at(0.99),
-        max: v[v.len() - 1],
     }
 }
 
@@ -616,12 +396,6 @@ pub fn progress_bar(show: bool, steps: u64) -> indicatif::ProgressBar {
     } else {
         indicatif::ProgressBar::hidden()
     }
-}
-
-/// Write `summary.json` into `dir`.
-pub fn write_summary(dir: &Path, summary: &Summary) -> std::io::Result<()> {
-    let json = serde_json::to_string_pretty(summary).map_err(std::io::Error::other)?;
-    std::fs::write(dir.join("summary.json"), json + "\n")
 }
 
 /// One control step's CSV rows, recorded but not yet written.
@@ -964,15 +738,4 @@ pub fn fly(
         plot_data.write_all(&options.out_dir)?;
     }
     Ok(summary)
-}
-
-impl FailsafeCommand {
-    /// The numbers of `c`.
-    pub fn default_of(c: &hal::ActuatorCommand) -> Self {
-        Self {
-            thrust_n: c.thrust_n,
-            flap_left_rad: c.flap_left_rad,
-            flap_right_rad: c.flap_right_rad,
-        }
-    }
 }

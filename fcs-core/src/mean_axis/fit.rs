@@ -220,8 +220,8 @@ mod tests {
     use crate::kinematics::exp_so3;
     use nalgebra::{Matrix4, SymmetricEigen};
 
-    /// The nalgebra-based solve this module used before the Jacobi solver, kept as the
-    /// reference: (rotation, relative gap (λ1 − λ2) / max |λ|).
+    /// An independent reference: nalgebra's iterative symmetric eigen solver on the same Horn
+    /// matrix (rotation, relative gap (λ1 − λ2) / max |λ|).
     fn reference_fit<T: Real>(b: &Matrix3<T>) -> (Option<Matrix3<T>>, f64) {
         let rows = horn_matrix(b);
         let n = Matrix4::from_fn(|i, j| rows[i][j]);
