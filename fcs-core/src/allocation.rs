@@ -196,6 +196,21 @@ pub enum AllocationConfigError {
 }
 
 impl<T: Real> AllocationConfig<T> {
+    /// Every limit zero and no rate limit, in `const` contexts (storage, not a configuration
+    /// [`Allocator::new`] accepts).
+    pub const fn zero() -> Self {
+        let z = T::ZERO;
+        Self {
+            thrust_max_n: z,
+            flap_limit_rad: z,
+            aileron_reserve_rad: z,
+            thrust_rate_limit_n_per_step: None,
+            flap_rate_limit_rad_per_step: None,
+            trim_thrust_n: z,
+            trim_elevator_rad: z,
+        }
+    }
+
     /// Project values for the seed vehicle (choices; the paper states no limits): `T_max = 200 N`
     /// per engine (≈ 5× the 37.4-N trim thrust of reference §1.5, equal to the inversion's
     /// `ndi::NdiConfig::seed` bound on `T`), `δ_max = 0.35 rad` (20°),
@@ -262,6 +277,23 @@ pub struct AllocationReport<T> {
 }
 
 /// `x` clipped to `[lo, hi]` (`lo ≤ hi` finite) and whether it moved. A NaN `x` gives `lo`.
+impl<T: Real> AllocationReport<T> {
+    /// Nothing applied and no flag, in `const` contexts.
+    pub const fn zero() -> Self {
+        let z = T::ZERO;
+        Self {
+            applied: ControlDemand {
+                thrust_common_n: z,
+                delta_thrust_n: z,
+                elevator_rad: z,
+                aileron_rad: z,
+            },
+            flags: 0,
+            detail: 0,
+        }
+    }
+}
+
 fn clip<T: Real>(x: T, lo: T, hi: T) -> (T, bool) {
     if x < lo {
         (lo, true)
@@ -506,6 +538,16 @@ pub struct Allocator<T> {
 }
 
 impl<T: Real> Allocator<T> {
+    /// A zero configuration without history, in `const` contexts (storage, replaced before
+    /// use).
+    pub(crate) const fn blank() -> Self {
+        Self {
+            config: AllocationConfig::zero(),
+            previous: None,
+            last_applied: None,
+        }
+    }
+
     /// A new allocator with no history; fails on an invalid configuration.
     pub fn new(config: AllocationConfig<T>) -> Result<Self, AllocationConfigError> {
         config.validate()?;

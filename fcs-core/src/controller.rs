@@ -21,6 +21,7 @@ use crate::allocation::ControlDemand;
 use crate::filter::LowPass3;
 use crate::guidance::{GuidanceConfig, GuidanceOutput, L1Guidance, Path, PathError};
 use crate::health::{Channel, Supervisor, SupervisorConfig};
+use crate::kept::Kept;
 use crate::kinematics::dcm_from_euler_312;
 use crate::mass::{MassEstimator, MassEstimatorConfig, mass_from_specific_force};
 use crate::mean_axis::{
@@ -73,6 +74,30 @@ pub struct ControllerConfig<T: Real, const NS: usize, const NN: usize, const NM:
     /// CRC of the vehicle parameter set this configuration was built from (reported in every
     /// telemetry record; 0 for a configuration built otherwise).
     pub params_crc32: u32,
+}
+
+impl<T: Real, const NS: usize, const NN: usize, const NM: usize> ControllerConfig<T, NS, NN, NM> {
+    /// Every number zero, in `const` contexts: storage for [`Controller::unconfigured`], not a
+    /// configuration [`Controller::configure`] accepts.
+    pub const fn zero() -> Self {
+        Self {
+            geometry: WingGeometry::blank(),
+            mass: MassModel::blank(),
+            payload_body: 0,
+            rotary_inertia: RotaryInertia::Include,
+            engine_nodes: [0; ENGINE_COUNT],
+            section: SectionProperties::zero(),
+            air_density_kg_m3: T::ZERO,
+            gravity_m_s2: T::ZERO,
+            ndi: NdiConfig::zero(),
+            rate_filter_time_constant_s: T::ZERO,
+            mass_estimator: MassEstimator::blank().config,
+            supervisor: SupervisorConfig::zero(),
+            guidance: L1Guidance::<T, 1>::blank().config,
+            gnss_origin_i_m: [0.0; 3],
+            params_crc32: 0,
+        }
+    }
 }
 
 /// Why the controller refused a configuration or a mission.
@@ -206,7 +231,7 @@ pub struct Controller<
     mission: MissionUpload,
     aircraft: RigidAircraft<T, NSTRIP>,
     last_time_ns: Option<u64>,
-    last_guidance: Option<GuidanceOutput<T>>,
+    last_guidance: Kept<GuidanceOutput<T>>,
     last_ndi: NdiOutput<T>,
     rate_filter: LowPass3<T>,
     standby_retrimmed: bool,
@@ -216,6 +241,8 @@ pub struct Controller<
     /// The previous step flew the inversion's own (unclamped) controls in Normal mode, so the
     /// onboard model's loads are those applied over the interval just flown.
     last_step_inverted: bool,
+    /// A configuration and mission were accepted ([`Controller::configure`]).
+    configured: bool,
 }
 
 /// Physical ranges accepted in a mission upload.
@@ -244,6 +271,31 @@ fn mission_is_valid(m: &MissionUpload) -> bool {
 impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: usize>
     Controller<T, NS, NN, NM, NSTRIP>
 {
+    /// A controller without a configuration: every field zero, built at compile time, so a
+    /// flight computer can place it in static storage (`.bss`) and [`Self::configure`] it
+    /// there; no copy of the controller ever lives on the stack. Until configured it answers
+    /// every frame in Standby with the neutral command and refuses missions.
+    pub const fn unconfigured() -> Self {
+        Self {
+            config: ControllerConfig::zero(),
+            estimator: FlexibleStateEstimator::blank(),
+            guidance: L1Guidance::blank(),
+            ndi: NdiController::blank(),
+            supervisor: Supervisor::blank(),
+            mission: MissionUpload::EMPTY,
+            aircraft: RigidAircraft::blank(),
+            last_time_ns: None,
+            last_guidance: Kept::empty(GuidanceOutput::zero()),
+            last_ndi: NdiOutput::zero(),
+            rate_filter: LowPass3::blank(),
+            standby_retrimmed: false,
+            mass_estimator: MassEstimator::blank(),
+            payload_in_model_kg: T::ZERO,
+            last_step_inverted: false,
+            configured: false,
+        }
+    }
+
     /// Build the controller for `config` flying `mission`. The inversion starts from the
     /// level-flight trim of the undeformed shape at the commanded speed; the first Normal step
     /// re-solves on the measured shape.
@@ -251,21 +303,30 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
         config: ControllerConfig<T, NS, NN, NM>,
         mission: &MissionUpload,
     ) -> Result<Self, ConfigError> {
-        let mut slot = None;
-        Self::init_in(&mut slot, config, mission)?;
-        // `init_in` fills the slot whenever it succeeds.
-        slot.ok_or(ConfigError::Trim)
+        let mut c = Self::unconfigured();
+        c.configure(&config, mission)?;
+        Ok(c)
     }
 
-    /// [`Self::init`] into `slot` (static storage on a flight computer): the controller is
-    /// completed where it will live instead of being returned by value, which keeps copies of
-    /// it off the stack. On an error the slot is left empty.
-    pub fn init_in(
-        slot: &mut Option<Self>,
-        config: ControllerConfig<T, NS, NN, NM>,
+    /// Forget the configuration: from here on the controller answers in Standby as
+    /// [`Self::unconfigured`] does, until [`Self::configure`] succeeds again.
+    pub fn unconfigure(&mut self) {
+        self.configured = false;
+    }
+
+    /// True once a configuration and mission were accepted.
+    pub fn is_configured(&self) -> bool {
+        self.configured
+    }
+
+    /// [`Self::init`] in place (static storage on a flight computer): every field is reset
+    /// where it lives. On an error the controller is left unconfigured.
+    pub fn configure(
+        &mut self,
+        config: &ControllerConfig<T, NS, NN, NM>,
         mission: &MissionUpload,
     ) -> Result<(), ConfigError> {
-        *slot = None;
+        self.configured = false;
         let g = &config.geometry;
         if g.node_count == 0 || g.node_count > NN || g.station_count == 0 || g.station_count > NS {
             return Err(ConfigError::Geometry(GeometryError::BadSize));
@@ -299,38 +360,33 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
         let supervisor = Supervisor::new(config.supervisor).map_err(|_| ConfigError::Supervisor)?;
         let path = Path::from_spec(&hal::PathSpec::line([0.0, 0.0], [0.0, 1.0]))
             .map_err(ConfigError::Path)?;
-        let c = slot.insert(Self {
-            config,
-            estimator: FlexibleStateEstimator::blank(),
-            guidance: L1Guidance::new(config.guidance, path),
-            ndi: NdiController::new(config.ndi, NdiMemory::default()),
-            supervisor,
-            mission: *mission,
-            aircraft: placeholder_aircraft(),
-            last_time_ns: None,
-            last_guidance: None,
-            last_ndi: NdiOutput::default(),
-            rate_filter,
-            standby_retrimmed: false,
-            mass_estimator: MassEstimator::new(config.mass_estimator),
-            payload_in_model_kg: T::cast_f32(mission.payload_mass_kg),
-            last_step_inverted: false,
-        });
-        let result = c.complete_init(mission);
-        if result.is_err() {
-            *slot = None;
-        }
-        result
+        self.config = *config;
+        self.guidance = L1Guidance::new(config.guidance, path);
+        self.ndi = NdiController::new(config.ndi, NdiMemory::default());
+        self.supervisor = supervisor;
+        self.mission = *mission;
+        self.aircraft.clear();
+        self.last_time_ns = None;
+        self.last_guidance.clear();
+        self.last_ndi = NdiOutput::default();
+        self.rate_filter = rate_filter;
+        self.standby_retrimmed = false;
+        self.mass_estimator = MassEstimator::new(config.mass_estimator);
+        self.payload_in_model_kg = T::cast_f32(mission.payload_mass_kg);
+        self.last_step_inverted = false;
+        self.complete_init(mission)?;
+        self.configured = true;
+        Ok(())
     }
 
-    /// The rest of [`Self::init_in`]: the mission and the initial trim.
+    /// The rest of [`Self::configure`]: the mission and the initial trim.
     fn complete_init(&mut self, mission: &MissionUpload) -> Result<(), ConfigError> {
         let c = self;
         // In place: the estimator is most of the controller's size.
         c.estimator
             .reset(c.config.geometry, c.config.mass, c.config.rotary_inertia)
             .map_err(ConfigError::Mass)?;
-        c.upload_mission(mission)?;
+        c.apply_mission(mission)?;
         // Onboard model of the undeformed shape, at rest, for the initial trim.
         let root = RootMotion::default();
         let ma = &mut c.estimator.mean_axis;
@@ -358,8 +414,17 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
     }
 
     /// Replace the active mission (path, commanded speed and altitude, look-forward lengths,
-    /// gains, payload estimate). An invalid mission is refused and the active one kept.
+    /// gains, payload estimate). An invalid mission is refused and the active one kept; an
+    /// unconfigured controller refuses every mission.
     pub fn upload_mission(&mut self, mission: &MissionUpload) -> Result<(), ConfigError> {
+        if !self.configured {
+            return Err(ConfigError::Unconfigured);
+        }
+        self.apply_mission(mission)
+    }
+
+    /// [`Self::upload_mission`] without the configuration check (initialisation uses it).
+    fn apply_mission(&mut self, mission: &MissionUpload) -> Result<(), ConfigError> {
         if !mission_is_valid(mission) {
             return Err(ConfigError::Mission);
         }
@@ -427,7 +492,7 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
 
     /// The last guidance output (`None` before the first Normal step).
     pub fn last_guidance(&self) -> Option<&GuidanceOutput<T>> {
-        self.last_guidance.as_ref()
+        self.last_guidance.get()
     }
 
     /// The filtered mass estimate (kg; `None` while the estimator is off or has no sample).
@@ -437,6 +502,21 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
 
     /// One control step: the command answering `frame` and the telemetry of the step.
     pub fn step(&mut self, frame: &SensorFrame) -> StepOutput {
+        if !self.configured {
+            return StepOutput {
+                command: ActuatorCommand {
+                    answers_seq: frame.seq,
+                    time_ns: frame.time_ns,
+                    ..ActuatorCommand::NEUTRAL
+                },
+                telemetry: Telemetry {
+                    answers_seq: frame.seq,
+                    time_ns: frame.time_ns,
+                    mode: ControllerMode::Standby,
+                    ..Telemetry::ZERO
+                },
+            };
+        }
         let assessment = self.supervisor.assess(frame, None, true);
         let inverted_before = core::mem::replace(&mut self.last_step_inverted, false);
         let report = assessment.report;
@@ -497,7 +577,7 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
                     &out.velocity_cg_i_m_s,
                     T::cast_f64(h_c_local_m),
                 );
-                self.last_guidance = Some(g);
+                self.last_guidance.set(g);
                 if !g.status.has_reference_point() {
                     extra_flags |= command_flags::NO_REFERENCE_POINT;
                 }
@@ -641,7 +721,7 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize, const NSTRIP: u
             if v.is_finite() { v } else { 0.0 }
         };
         let e = &o.euler_ma;
-        let g = self.last_guidance.as_ref();
+        let g = self.last_guidance.get();
         let r = &n.euler_rate_demand;
         Telemetry {
             answers_seq: frame.seq,
@@ -691,21 +771,4 @@ enum Shape {
     Measured,
     /// The undeformed shape (the initial trim).
     Undeformed,
-}
-
-/// A harmless stand-in until the first real model is built in [`Controller::init`].
-fn placeholder_aircraft<T: Real, const NSTRIP: usize>() -> RigidAircraft<T, NSTRIP> {
-    use crate::model::{Engine, Strip};
-    RigidAircraft {
-        strip_count: 0,
-        strips: [Strip::default(); NSTRIP],
-        engines: [Engine::default(); ENGINE_COUNT],
-        mass_kg: T::one(),
-        inertia_cg_ma_kg_m2: nalgebra::Matrix3::identity(),
-        inertia_rate_ma_kg_m2_s: nalgebra::Matrix3::zeros(),
-        air_density_kg_m3: T::one(),
-        gravity_m_s2: T::zero(),
-        cg_r_m: Vector3::zeros(),
-        c_ma_r: nalgebra::Matrix3::identity(),
-    }
 }

@@ -76,7 +76,7 @@ pub enum Serviced {
 
 /// The executive's state around one f32 seed controller.
 pub struct Executive<'c, K: TickCounter, P: StackProbe> {
-    controller: &'c mut Option<FlightController<f32>>,
+    controller: &'c mut FlightController<f32>,
     params: Option<VehicleParams>,
     counter: K,
     probe: P,
@@ -86,10 +86,11 @@ pub struct Executive<'c, K: TickCounter, P: StackProbe> {
 }
 
 impl<'c, K: TickCounter, P: StackProbe> Executive<'c, K, P> {
-    /// An executive that builds the controller in `controller` (static storage on a board, so
-    /// the controller, 39 KB in f32, never lives on the stack) when the first mission arrives.
-    pub fn new(controller: &'c mut Option<FlightController<f32>>, counter: K, probe: P) -> Self {
-        *controller = None;
+    /// An executive that configures `controller` in place when the first mission arrives
+    /// (static storage on a board, [`FlightController::unconfigured`]: the controller, 39 KB in
+    /// f32, never lives on the stack). Whatever `controller` held is dropped from use.
+    pub fn new(controller: &'c mut FlightController<f32>, counter: K, probe: P) -> Self {
+        controller.unconfigure();
         let report = BoardReport {
             clock_hz: counter.hz(),
             stack_size_bytes: probe.size_bytes(),
@@ -125,7 +126,7 @@ impl<'c, K: TickCounter, P: StackProbe> Executive<'c, K, P> {
         }
         let mission = link.try_recv_mission()?;
         self.report.frames_rejected = u32::try_from(link.stats.frames_rejected).unwrap_or(u32::MAX);
-        if self.controller.is_none() {
+        if !self.controller.is_configured() {
             if let Some(mission) = mission {
                 let outcome = self.initialise(&mission);
                 link.send(&self.report)?;
@@ -140,9 +141,8 @@ impl<'c, K: TickCounter, P: StackProbe> Executive<'c, K, P> {
         let mut outcome = Serviced::Idle;
         if let Some(m) = mission
             && m.mission_id != self.mission_id
-            && let Some(ctl) = self.controller.as_mut()
         {
-            match ctl.upload_mission(&m) {
+            match self.controller.upload_mission(&m) {
                 Ok(()) => self.mission_id = m.mission_id,
                 Err(e) => {
                     self.refuse(e);
@@ -158,12 +158,9 @@ impl<'c, K: TickCounter, P: StackProbe> Executive<'c, K, P> {
         {
             return Ok(outcome);
         }
-        let Some(ctl) = self.controller.as_mut() else {
-            return Ok(outcome);
-        };
         self.last_seq = Some(frame.seq);
         let t0 = self.counter.mark();
-        let out = ctl.step(&frame);
+        let out = self.controller.step(&frame);
         let ticks = self.counter.ticks_since(t0);
         let mut telemetry = out.telemetry;
         telemetry.step_duration_ns = ticks_to_ns(ticks, self.report.clock_hz);
@@ -179,7 +176,7 @@ impl<'c, K: TickCounter, P: StackProbe> Executive<'c, K, P> {
 
     /// Hold a parameter set that passes its checks; before the first mission only.
     fn configure(&mut self, params: &VehicleParams) -> Serviced {
-        if self.controller.is_some() {
+        if self.controller.is_configured() {
             if self.params.is_some_and(|p| p.crc32 == params.crc32) {
                 return Serviced::Configured;
             }
@@ -235,7 +232,7 @@ impl<'c, K: TickCounter, P: StackProbe> Executive<'c, K, P> {
         };
         let t0 = self.counter.mark();
         let result = flight_config::<f32>(&params, mission.payload_mass_kg)
-            .and_then(|cfg| FlightController::init_in(self.controller, cfg, mission));
+            .and_then(|cfg| self.controller.configure(&cfg, mission));
         let ticks = self.counter.ticks_since(t0);
         match result {
             Ok(()) => {

@@ -34,6 +34,14 @@ pub struct LowPass3<T: Real> {
 }
 
 impl<T: Real> LowPass3<T> {
+    /// An unfiltered pass-through (τ = 0) without output, in `const` contexts.
+    pub const fn blank() -> Self {
+        Self {
+            time_constant_s: T::ZERO,
+            output: None,
+        }
+    }
+
     /// A filter with time constant `time_constant_s`, or `None` if it is negative, non-finite or
     /// above [`MAX_TIME_CONSTANT_S`].
     pub fn new(time_constant_s: T) -> Option<Self> {

@@ -487,3 +487,25 @@ mod tests {
         assert_eq!(c, Matrix3::identity());
     }
 }
+
+impl<T: Real> Euler312<T> {
+    /// All angles zero, in `const` contexts.
+    pub const fn zero() -> Self {
+        Self {
+            psi_rad: T::ZERO,
+            theta_rad: T::ZERO,
+            phi_rad: T::ZERO,
+        }
+    }
+}
+
+impl<T: Real> Euler312Rates<T> {
+    /// All rates zero, in `const` contexts.
+    pub const fn zero() -> Self {
+        Self {
+            psi_dot_rad_s: T::ZERO,
+            theta_dot_rad_s: T::ZERO,
+            phi_dot_rad_s: T::ZERO,
+        }
+    }
+}

@@ -27,6 +27,7 @@ pub mod executive;
 pub mod filter;
 pub mod guidance;
 pub mod health;
+mod kept;
 pub mod kinematics;
 pub mod mass;
 pub mod mathf;

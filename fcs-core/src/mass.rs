@@ -123,6 +123,22 @@ pub struct MassEstimator<T: Real> {
 }
 
 impl<T: Real> MassEstimator<T> {
+    /// A zero configuration without an estimate, in `const` contexts (storage, replaced
+    /// before use).
+    pub const fn blank() -> Self {
+        let z = T::ZERO;
+        Self {
+            config: MassEstimatorConfig {
+                time_constant_s: z,
+                min_specific_force_m_s2: z,
+                max_specific_force_m_s2: z,
+                lower_bound_fraction: z,
+                upper_bound_fraction: z,
+            },
+            estimate_kg: None,
+        }
+    }
+
     /// A new estimator, without an estimate.
     pub fn new(config: MassEstimatorConfig<T>) -> Self {
         Self {

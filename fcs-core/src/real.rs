@@ -4,7 +4,7 @@
 //! choice on a Cortex-M4F/M7 with a single-precision FPU) and the f64 build (reference) can be
 //! run side by side and compared; see `docs/theory/controller.md` for the choice of the default.
 
-use nalgebra::{ComplexField, Dim, Matrix, RealField, Storage, Vector3};
+use nalgebra::{ComplexField, Dim, Matrix, Matrix3, RealField, Storage, Vector3};
 
 /// A real scalar usable by the controller: nalgebra's `RealField` (no_std, via `libm`) plus
 /// lossless-enough conversions to and from `f64` for constants and message fields.
@@ -20,6 +20,8 @@ use nalgebra::{ComplexField, Dim, Matrix, RealField, Storage, Vector3};
 // The defaults (the f64 versions) are the one place nalgebra's methods are meant.
 #[allow(clippy::disallowed_methods)]
 pub trait Real: RealField + Copy + Default {
+    /// Zero, usable in `const` contexts (static storage built at compile time).
+    const ZERO: Self;
     /// Convert from `f64` (rounding to the nearest representable value).
     fn cast_f64(x: f64) -> Self;
     /// Convert to `f64` (exact for `f32` and `f64`).
@@ -80,12 +82,24 @@ impl<T: Real, R: Dim, C: Dim, S: Storage<T, R, C>> FNorm<T> for Matrix<T, R, C, 
     }
 }
 
+/// The zero vector, in `const` contexts.
+pub const fn zero_vector3<T: Real>() -> Vector3<T> {
+    Vector3::new(T::ZERO, T::ZERO, T::ZERO)
+}
+
+/// The zero matrix, in `const` contexts.
+pub const fn zero_matrix3<T: Real>() -> Matrix3<T> {
+    let z = T::ZERO;
+    Matrix3::new(z, z, z, z, z, z, z, z, z)
+}
+
 /// `v / |v|` (no check: callers establish |v| > 0).
 pub fn fnormalize<T: Real>(v: &Vector3<T>) -> Vector3<T> {
     v / v.fnorm()
 }
 
 impl Real for f32 {
+    const ZERO: Self = 0.0;
     #[allow(clippy::cast_possible_truncation)]
     fn cast_f64(x: f64) -> Self {
         x as f32
@@ -123,6 +137,7 @@ impl Real for f32 {
 }
 
 impl Real for f64 {
+    const ZERO: Self = 0.0;
     fn cast_f64(x: f64) -> Self {
         x
     }

@@ -556,6 +556,29 @@ impl Default for Gains {
     }
 }
 
+impl MissionUpload {
+    /// Every field zero (no valid mission: a controller refuses it), in `const` contexts.
+    pub const EMPTY: Self = Self {
+        mission_id: 0,
+        speed_cmd_m_s: 0.0,
+        altitude_cmd_m: 0.0,
+        l1_m: 0.0,
+        lh_m: 0.0,
+        payload_mass_kg: 0.0,
+        gains: Gains {
+            k_omega_per_s: 0.0,
+            k_theta_per_s: 0.0,
+        },
+        path: PathSpec {
+            kind: PathKind::Line,
+            turn: TurnDirection::Clockwise,
+            point_count: 0,
+            radius_m: 0.0,
+            points_i_m: [[0.0; 2]; MAX_WAYPOINTS],
+        },
+    };
+}
+
 impl Default for MissionUpload {
     /// The paper's defaults: V_c = 12.19 m/s, L1 = L_h = 1219 m, straight line along +Y through
     /// the origin at zero altitude, light payload 45.35 kg.

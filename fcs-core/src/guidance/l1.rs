@@ -23,6 +23,26 @@ pub struct L1Guidance<T: Real, const N: usize> {
 }
 
 impl<T: Real, const N: usize> L1Guidance<T, N> {
+    /// Zero configuration and a degenerate line, in `const` contexts (storage, replaced
+    /// before use).
+    pub const fn blank() -> Self {
+        let z = T::ZERO;
+        Self {
+            config: GuidanceConfig {
+                l1_m: z,
+                lh_m: z,
+                gamma_max_rad: z,
+                min_ground_speed_m_s: z,
+            },
+            path: Path::blank(),
+            monitor: WrongWayMonitor {
+                prev_bearing_rad: None,
+                deficit_rad: z,
+                escaping: false,
+            },
+        }
+    }
+
     /// Bundle a configuration and a path.
     pub fn new(config: GuidanceConfig<T>, path: Path<T, N>) -> Self {
         Self {

@@ -99,6 +99,26 @@ pub struct GuidanceOutput<T: Real> {
 }
 
 impl<T: Real> GuidanceOutput<T> {
+    /// Every command zero, tracking, in `const` contexts (storage, not an evaluation).
+    pub const fn zero() -> Self {
+        let z = T::ZERO;
+        Self {
+            accel_lateral_m_s2: z,
+            eta_rad: z,
+            eta_saturated: false,
+            chi_rad: z,
+            ground_speed_m_s: z,
+            gamma_c_rad: z,
+            gamma_saturated: false,
+            reference_point_i_m: Vector2::new(z, z),
+            cross_track_m: z,
+            delta_r_m: z,
+            l1_used_m: z,
+            leg_index: 0,
+            status: GuidanceStatus::Tracking,
+        }
+    }
+
     pub(super) fn neutral(status: GuidanceStatus) -> Self {
         Self {
             accel_lateral_m_s2: T::zero(),

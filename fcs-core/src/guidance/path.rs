@@ -288,6 +288,20 @@ pub enum Path<T: Real, const N: usize> {
 }
 
 impl<T: Real, const N: usize> Path<T, N> {
+    /// A path of no point, in `const` contexts: storage, not a path [`Self::from_spec`] would
+    /// build.
+    ///
+    /// An empty polyline rather than a line: the polyline variant holds the enum's niche, so
+    /// this is the path whose bytes are all zero (static storage in `.bss`).
+    pub(crate) const fn blank() -> Self {
+        Self::Polyline(Polyline {
+            points_i_m: [Vector2::new(T::ZERO, T::ZERO); N],
+            len: 0,
+            closed: false,
+            active_leg: 0,
+        })
+    }
+
     /// Build a path from the message contract's [`PathSpec`] (`hal::messages`): `Line` through
     /// `points_i_m[0]` toward `points_i_m[1]`; `Circle` centred at `points_i_m[0]` with
     /// `radius_m` and `turn`; `Waypoints` as an open [`Polyline`] of `point_count` points

@@ -40,6 +40,21 @@ pub struct ModeMachine {
 }
 
 impl ModeMachine {
+    /// Standby with zero hold and recovery counts, in `const` contexts (storage, replaced
+    /// before use).
+    pub(crate) const fn blank() -> Self {
+        Self {
+            config: ModeConfig {
+                hold_frames: 0,
+                hold_budget_reset_frames: 0,
+                recovery_frames: 0,
+            },
+            mode: ControllerMode::Standby,
+            held: 0,
+            healthy_run: 0,
+        }
+    }
+
     /// A machine in Standby.
     pub const fn new(config: ModeConfig) -> Self {
         Self {

@@ -215,6 +215,37 @@ pub enum HealthConfigError {
 }
 
 impl<T: Real> HealthConfig<T> {
+    /// Every threshold zero, in `const` contexts (storage, not a configuration
+    /// [`HealthMonitor::new`] accepts).
+    pub const fn zero() -> Self {
+        let z = T::ZERO;
+        let r = Range { min: z, max: z };
+        Self {
+            required_channels: 0,
+            imu_rate_abs_max_rad_s: z,
+            imu_accel_abs_max_m_s2: z,
+            attitude_norm_tolerance: z,
+            gnss_horizontal_abs_max_m: z,
+            gnss_altitude_m: r,
+            gnss_velocity_abs_max_m_s: z,
+            airspeed_m_s: r,
+            alpha_abs_max_rad: z,
+            beta_abs_max_rad: z,
+            curvature_abs_max_per_m: z,
+            arc_length_abs_max_m: z,
+            axial_strain_abs_max: z,
+            temperature_k: r,
+            expected_strain_stations: 0,
+            min_healthy_strain_stations: 0,
+            stuck_frames: [0; CHANNEL_COUNT],
+            stuck_min_speed_m_s: z,
+            max_seq_gap: 0,
+            max_frame_interval_ns: 0,
+            max_age_ns: 0,
+            resync_frames: 0,
+        }
+    }
+
     /// Seed-vehicle values (project choices, documented in `docs/theory/controller.md, Part D`):
     /// rates ≤ 2 rad/s, specific force ≤ 50 m/s², quaternion norm within 1 %, |X|, |Y| ≤ 1000 km,
     /// Z in [−1 km, 30 km], velocity ≤ 100 m/s, airspeed in [0, 60] m/s, |α|, |β| ≤ 0.6 rad,
@@ -414,6 +445,20 @@ fn channel_repeated(channel: Channel, a: &SensorFrame, b: &SensorFrame) -> bool 
 }
 
 impl<T: Real> HealthMonitor<T> {
+    /// A zero configuration that has seen nothing, in `const` contexts (storage, replaced
+    /// before use).
+    pub(crate) const fn blank() -> Self {
+        Self {
+            config: HealthConfig::zero(),
+            sequence: SequenceMonitor::new(),
+            last_time_ns: None,
+            previous: None,
+            repeats: [0; CHANNEL_COUNT],
+            out_of_order_run: 0,
+            resyncs: 0,
+        }
+    }
+
     /// A monitor that has seen no frame; fails on an invalid configuration.
     pub fn new(config: HealthConfig<T>) -> Result<Self, HealthConfigError> {
         config.validate()?;

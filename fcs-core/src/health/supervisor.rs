@@ -12,6 +12,7 @@ use crate::Real;
 use crate::allocation::{
     AllocationConfig, AllocationReport, Allocator, CommandHeader, ControlDemand,
 };
+use crate::kept::Kept;
 
 /// Everything the [`Supervisor`] needs.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -27,6 +28,26 @@ pub struct SupervisorConfig<T> {
 }
 
 impl<T: Real> SupervisorConfig<T> {
+    /// Every threshold, gain and limit zero, in `const` contexts (storage, not a
+    /// configuration [`Supervisor::new`] accepts).
+    pub const fn zero() -> Self {
+        let z = T::ZERO;
+        Self {
+            health: HealthConfig::zero(),
+            modes: ModeConfig {
+                hold_frames: 0,
+                hold_budget_reset_frames: 0,
+                recovery_frames: 0,
+            },
+            safe: SafeModeConfig {
+                roll_gain: z,
+                roll_rate_gain_s: z,
+                aileron_limit_rad: z,
+            },
+            allocation: AllocationConfig::zero(),
+        }
+    }
+
     /// All seed values.
     pub fn seed() -> Self {
         Self {
@@ -87,11 +108,36 @@ pub struct Supervisor<T> {
     modes: ModeMachine,
     allocator: Allocator<T>,
     safe: SafeModeConfig<T>,
-    last_report: Option<HealthReport>,
-    last_good: Option<(ActuatorCommand, AllocationReport<T>)>,
+    last_report: Kept<HealthReport>,
+    last_good: Kept<(ActuatorCommand, AllocationReport<T>)>,
 }
 
+/// The empty [`Kept`] report's placeholder (never read).
+const NO_REPORT: HealthReport = HealthReport {
+    unhealthy_channels: 0,
+    channel_faults: [0; CHANNEL_COUNT],
+    frame_faults: 0,
+    sequence: SequenceEvent::First,
+    strain_station_healthy: 0,
+    healthy_strain_stations: 0,
+    frame_usable: false,
+    healthy: false,
+};
+
 impl<T: Real> Supervisor<T> {
+    /// Standby with a zero configuration and no history, in `const` contexts (storage,
+    /// replaced before use).
+    pub(crate) const fn blank() -> Self {
+        Self {
+            monitor: HealthMonitor::blank(),
+            modes: ModeMachine::blank(),
+            allocator: Allocator::blank(),
+            safe: SupervisorConfig::zero().safe,
+            last_report: Kept::empty(NO_REPORT),
+            last_good: Kept::empty((ActuatorCommand::NEUTRAL, AllocationReport::zero())),
+        }
+    }
+
     /// A supervisor in Standby; fails on any invalid configuration part.
     pub fn new(config: SupervisorConfig<T>) -> Result<Self, HealthConfigError> {
         config.safe.validate()?;
@@ -100,8 +146,8 @@ impl<T: Real> Supervisor<T> {
             modes: ModeMachine::new(config.modes),
             allocator: Allocator::new(config.allocation).map_err(HealthConfigError::Allocation)?,
             safe: config.safe,
-            last_report: None,
-            last_good: None,
+            last_report: Kept::empty(NO_REPORT),
+            last_good: Kept::empty((ActuatorCommand::NEUTRAL, AllocationReport::zero())),
         })
     }
 
@@ -144,7 +190,7 @@ impl<T: Real> Supervisor<T> {
     ) -> Assessment {
         let report = self.monitor.assess(frame, now_ns);
         let mode = self.modes.step(report.healthy, engaged);
-        self.last_report = Some(report);
+        self.last_report.set(report);
         Assessment { report, mode }
     }
 
@@ -158,7 +204,7 @@ impl<T: Real> Supervisor<T> {
         normal_demand: Option<&ControlDemand<T>>,
         extra_flags: u32,
     ) -> SupervisorOutput<T> {
-        let report = self.last_report.unwrap_or(HealthReport {
+        let report = self.last_report.copied().unwrap_or(HealthReport {
             unhealthy_channels: validity::ALL,
             channel_faults: [0; CHANNEL_COUNT],
             frame_faults: 0,
@@ -174,7 +220,7 @@ impl<T: Real> Supervisor<T> {
                 Some(d) if d.is_finite() => {
                     let header = self.header(frame, ControllerMode::Normal, extra_flags);
                     let (command, allocation) = self.allocator.allocate(d, &header);
-                    self.last_good = Some((command, allocation));
+                    self.last_good.set((command, allocation));
                     return SupervisorOutput {
                         command,
                         mode: ControllerMode::Normal,
@@ -193,9 +239,9 @@ impl<T: Real> Supervisor<T> {
         if matches!(mode, ControllerMode::Safe | ControllerMode::Standby) {
             // A command from before Safe/Standby is no longer "the last good command": HoldLast
             // right after recovery flies the safe law until Normal has produced a new one.
-            self.last_good = None;
+            self.last_good.clear();
         }
-        match (mode, self.last_good) {
+        match (mode, self.last_good.copied()) {
             (ControllerMode::HoldLast, Some((held, held_report))) => {
                 let keep = held.flags
                     & (hal::messages::command_flags::THRUST_SATURATED

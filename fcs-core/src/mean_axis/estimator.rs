@@ -10,6 +10,7 @@ use crate::kinematics::{
     EulerStatus, euler_312_from_dcm_with_psi, euler_rates_from_omega, exp_so3, log_so3,
     reorthonormalize, skew,
 };
+use crate::real::{zero_matrix3, zero_vector3};
 use crate::shape::{NodeShape, ShapeEstimator, ShapeStatus, WingGeometry};
 use nalgebra::{Matrix3, Vector3};
 
@@ -115,22 +116,22 @@ impl<T: Real, const NN: usize, const NM: usize> MeanAxisEstimator<T, NN, NM> {
     }
 
     /// Storage for [`Self::reset`]: no body, zero fills (small code; `reset` sets every field).
-    fn blank() -> Self {
+    const fn blank() -> Self {
         Self {
-            mass: MassModel::default(),
+            mass: MassModel::blank(),
             rotary_inertia: RotaryInertia::Include,
             orientation: OrientationMode::Buckens,
             blend_initialized: false,
             undeformed: NodeShape::zeroed(),
-            ref_rho: [Vector3::zeros(); NM],
-            ref_c: [Matrix3::zeros(); NM],
-            ws_r: [Vector3::zeros(); NM],
-            ws_v: [Vector3::zeros(); NM],
-            ws_w: [Vector3::zeros(); NM],
-            ws_j: [Matrix3::zeros(); NM],
-            ws_c: [Matrix3::zeros(); NM],
-            out: MeanAxisOutputs::default(),
-            status: MeanAxisStatus::default(),
+            ref_rho: [zero_vector3(); NM],
+            ref_c: [zero_matrix3(); NM],
+            ws_r: [zero_vector3(); NM],
+            ws_v: [zero_vector3(); NM],
+            ws_w: [zero_vector3(); NM],
+            ws_j: [zero_matrix3(); NM],
+            ws_c: [zero_matrix3(); NM],
+            out: MeanAxisOutputs::blank(),
+            status: MeanAxisStatus::BLANK,
         }
     }
 
@@ -452,8 +453,8 @@ impl<T: Real, const NS: usize, const NN: usize, const NM: usize>
         Ok(Self { shape, mean_axis })
     }
 
-    /// Storage for [`Self::reset`].
-    pub(crate) fn blank() -> Self {
+    /// Storage for [`Self::reset`], built at compile time.
+    pub(crate) const fn blank() -> Self {
         Self {
             shape: ShapeEstimator::blank(),
             mean_axis: MeanAxisEstimator::blank(),

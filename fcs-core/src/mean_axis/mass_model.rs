@@ -4,6 +4,7 @@
 use super::INPUT_LIMIT;
 use crate::FNorm;
 use crate::Real;
+use crate::real::{zero_matrix3, zero_vector3};
 use nalgebra::{Matrix3, Vector3};
 
 // Named only in documentation.
@@ -69,7 +70,27 @@ impl<T: Real, const NM: usize> Default for MassModel<T, NM> {
     }
 }
 
+impl<T: Real> PointMass<T> {
+    /// No mass at node 0, in `const` contexts.
+    pub const fn blank() -> Self {
+        Self {
+            node: 0,
+            offset_b_m: zero_vector3(),
+            mass_kg: T::ZERO,
+            inertia_b_kg_m2: zero_matrix3(),
+        }
+    }
+}
+
 impl<T: Real, const NM: usize> MassModel<T, NM> {
+    /// No body (the default), in `const` contexts.
+    pub const fn blank() -> Self {
+        Self {
+            count: 0,
+            points: [PointMass::blank(); NM],
+        }
+    }
+
     /// The bodies in use.
     pub fn active(&self) -> &[PointMass<T>] {
         self.points.get(..self.count).unwrap_or(&[])

@@ -2,6 +2,7 @@
 
 use crate::Real;
 use crate::kinematics::{Euler312, Euler312Rates, EulerStatus};
+use crate::real::{zero_matrix3, zero_vector3};
 use nalgebra::{Matrix3, Vector3};
 
 // Named only in documentation.
@@ -100,6 +101,15 @@ impl Default for MeanAxisStatus {
 }
 
 impl MeanAxisStatus {
+    /// Every output computed normally (the default), in `const` contexts.
+    pub const BLANK: Self = Self {
+        no_mass: false,
+        non_finite_input: false,
+        inertia_singular: false,
+        attitude_ill_conditioned: false,
+        euler: EulerStatus::Regular,
+    };
+
     /// True when every output was computed normally.
     pub fn is_ok(&self) -> bool {
         !self.no_mass
@@ -170,6 +180,40 @@ pub struct MeanAxisOutputs<T> {
 }
 
 impl<T: Real> MeanAxisOutputs<T> {
+    /// Every output zero (frames included, unlike the default's identity): storage built at
+    /// compile time, to be overwritten.
+    pub(crate) const fn blank() -> Self {
+        let z = zero_vector3();
+        let zm = zero_matrix3();
+        Self {
+            mass_kg: T::ZERO,
+            cg_r_m: z,
+            inertia_cg_r_kg_m2: zm,
+            inertia_points_cg_r_kg_m2: zm,
+            inertia_cg_dot_r_kg_m2_s: zm,
+            momentum_r_kg_m_s: z,
+            angular_momentum_cg_r_kg_m2_s: z,
+            velocity_cg_r_m_s: z,
+            omega_ma_r_rad_s: z,
+            relative_momentum_r_kg_m_s: z,
+            relative_angular_momentum_r_kg_m2_s: z,
+            c_rm: zm,
+            c_rm_buckens: zm,
+            c_mi: zm,
+            euler_ma: Euler312::zero(),
+            euler_rates_ma: Euler312Rates::zero(),
+            position_cg_i_m: z,
+            velocity_cg_i_m_s: z,
+            velocity_cg_ma_m_s: z,
+            omega_ma_ma_rad_s: z,
+            inertia_cg_ma_kg_m2: zm,
+            inertia_cg_dot_ma_kg_m2_s: zm,
+            angular_momentum_cg_ma_kg_m2_s: z,
+            velocity_root_r_m_s: z,
+            omega_root_r_rad_s: z,
+        }
+    }
+
     /// Position of a point given relative to the root (R components) relative to the cg, in
     /// mean-axis components: C^{MR} (r − r_cg) (m).
     pub fn position_ma_m(&self, position_r_m: &Vector3<T>) -> Vector3<T> {

@@ -7,6 +7,7 @@ use super::geometry::{
 use super::types::{ENGINE_COUNT, Engine, FlapSection, MAX_STRIPS, RigidAircraft, Strip};
 use crate::FNorm;
 use crate::Real;
+use crate::real::{zero_matrix3, zero_vector3};
 use nalgebra::{Matrix3, Vector3};
 
 /// Why [`RigidAircraft::from_root_frame`] refused its input.
@@ -152,20 +153,32 @@ impl<T: Real, const NS: usize> RigidAircraft<T, NS> {
         Ok(ac)
     }
 
-    /// All zeros, no strip: storage to build into.
-    fn blank() -> Self {
+    /// All zeros, no strip: storage to build into (built at compile time).
+    pub(crate) const fn blank() -> Self {
         Self {
             strip_count: 0,
-            strips: [Strip::default(); NS],
-            engines: [Engine::default(); ENGINE_COUNT],
-            mass_kg: T::zero(),
-            inertia_cg_ma_kg_m2: Matrix3::zeros(),
-            inertia_rate_ma_kg_m2_s: Matrix3::zeros(),
-            air_density_kg_m3: T::zero(),
-            gravity_m_s2: T::zero(),
-            cg_r_m: Vector3::zeros(),
-            c_ma_r: Matrix3::identity(),
+            strips: [Strip::blank(); NS],
+            engines: [Engine::blank(); ENGINE_COUNT],
+            mass_kg: T::ZERO,
+            inertia_cg_ma_kg_m2: zero_matrix3(),
+            inertia_rate_ma_kg_m2_s: zero_matrix3(),
+            air_density_kg_m3: T::ZERO,
+            gravity_m_s2: T::ZERO,
+            cg_r_m: zero_vector3(),
+            c_ma_r: zero_matrix3(),
         }
+    }
+
+    /// No strip, unit mass and inertia: a harmless model until the first one is built.
+    pub(crate) fn clear(&mut self) {
+        self.strip_count = 0;
+        self.mass_kg = T::one();
+        self.inertia_cg_ma_kg_m2 = Matrix3::identity();
+        self.inertia_rate_ma_kg_m2_s = Matrix3::zeros();
+        self.air_density_kg_m3 = T::one();
+        self.gravity_m_s2 = T::zero();
+        self.cg_r_m = Vector3::zeros();
+        self.c_ma_r = Matrix3::identity();
     }
 
     /// [`Self::from_root_frame_with_mass`] into `self`, which an error leaves unchanged (the

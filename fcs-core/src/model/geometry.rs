@@ -5,6 +5,7 @@ use super::builder::ModelError;
 use super::types::AeroCoefficients;
 use crate::FNorm;
 use crate::Real;
+use crate::real::zero_vector3;
 use nalgebra::{Matrix3, Vector3};
 
 /// Geometry of one strip in the root frame R (what a shape reconstruction delivers).
@@ -64,6 +65,19 @@ pub struct MassProperties<T: Real> {
     pub inertia_cg_ma_kg_m2: Matrix3<T>,
     /// İ_cg, MA components (kg m²/s).
     pub inertia_rate_ma_kg_m2_s: Matrix3<T>,
+}
+
+impl<T: Real> SectionProperties<T> {
+    /// Every property zero, in `const` contexts (storage, not a section).
+    pub const fn zero() -> Self {
+        Self {
+            mass_per_length_kg_m: T::ZERO,
+            inertia_per_length_b_kg_m: zero_vector3(),
+            chord_m: T::ZERO,
+            reference_axis_chord_fraction: T::ZERO,
+            aero: AeroCoefficients::zero(),
+        }
+    }
 }
 
 impl<T: Real> StripGeometry<T> {

@@ -2,6 +2,7 @@
 //! resulting loads.
 
 use crate::Real;
+use crate::real::{zero_matrix3, zero_vector3};
 use nalgebra::{Matrix3, Vector3};
 
 /// Largest number of aerodynamic strips accepted by [`RigidAircraft::from_root_frame`].
@@ -27,6 +28,19 @@ pub struct AeroCoefficients<T: Real> {
 }
 
 impl<T: Real> AeroCoefficients<T> {
+    /// Every coefficient zero, in `const` contexts.
+    pub const fn zero() -> Self {
+        let z = T::ZERO;
+        Self {
+            cl_alpha_per_rad: z,
+            cl0: z,
+            cd0: z,
+            cm0: z,
+            cl_delta_per_rad: z,
+            cm_delta_per_rad: z,
+        }
+    }
+
     /// The seed wing (reference §1.3): CLα = 2π, CL0 = 0, CD0 = 0.01, Cm0 = +0.025, CLδ = 1,
     /// Cmδ = −0.25.
     pub fn seed() -> Self {
@@ -138,6 +152,16 @@ pub struct Controls<T: Real> {
 }
 
 impl<T: Real> Controls<T> {
+    /// Every control zero (the default), in `const` contexts.
+    pub const fn zero() -> Self {
+        Self {
+            thrust_n: T::ZERO,
+            delta_thrust_n: T::ZERO,
+            elevator_rad: T::ZERO,
+            aileron_rad: T::ZERO,
+        }
+    }
+
     /// Thrust of each engine (N), k = 0 … 4: T + (k − 2) ΔT.
     pub fn engine_thrusts_n(&self) -> [T; ENGINE_COUNT] {
         let mut out = [T::zero(); ENGINE_COUNT];
@@ -199,4 +223,29 @@ pub struct Loads<T: Real> {
     pub thrust_moment_ma_n_m: Vector3<T>,
     /// Gravity force m C^{MI} (0, 0, −g) (N); its moment about the cg is zero.
     pub gravity_force_ma_n: Vector3<T>,
+}
+
+impl<T: Real> Strip<T> {
+    /// A strip of zero size at the origin (left flap section), in `const` contexts.
+    pub const fn blank() -> Self {
+        Self {
+            position_ma_m: zero_vector3(),
+            c_b_ma: zero_matrix3(),
+            span_m: T::ZERO,
+            chord_m: T::ZERO,
+            reference_axis_chord_fraction: T::ZERO,
+            aero: AeroCoefficients::zero(),
+            flap: FlapSection::Left,
+        }
+    }
+}
+
+impl<T: Real> Engine<T> {
+    /// An engine at the origin without an axis, in `const` contexts.
+    pub const fn blank() -> Self {
+        Self {
+            position_ma_m: zero_vector3(),
+            thrust_axis_ma: zero_vector3(),
+        }
+    }
 }

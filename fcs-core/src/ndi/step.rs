@@ -109,6 +109,15 @@ pub struct NdiController<T: Real> {
 }
 
 impl<T: Real> NdiController<T> {
+    /// Zero configuration and memory, in `const` contexts (storage, replaced before use).
+    pub const fn blank() -> Self {
+        Self {
+            config: NdiConfig::zero(),
+            memory: NdiMemory::zero(),
+            omega_error_integral_ma_rad: crate::real::zero_vector3(),
+        }
+    }
+
     /// New controller starting from `memory` (e.g. [`NdiMemory::from_trim`]).
     pub fn new(config: NdiConfig<T>, memory: NdiMemory<T>) -> Self {
         Self {

@@ -4,6 +4,7 @@ use super::TrimSolution;
 use crate::Real;
 use crate::kinematics::{Euler312, Euler312Rates, GIMBAL_LOCK_COS};
 use crate::model::Controls;
+use crate::real::zero_vector3;
 use nalgebra::Vector3;
 
 /// Gains, command and limits of the inversion.
@@ -41,6 +42,27 @@ pub struct NdiConfig<T: Real> {
 }
 
 impl<T: Real> NdiConfig<T> {
+    /// Every gain and limit zero, in `const` contexts (storage, not a configuration
+    /// [`Self::is_valid`] accepts).
+    pub const fn zero() -> Self {
+        let z = T::ZERO;
+        Self {
+            k_omega_rad_s: z,
+            k_theta_rad_s: z,
+            k_omega_integral_per_s2: z,
+            omega_integral_limit_rad: z,
+            velocity_command_m_s: z,
+            max_newton_iterations: 0,
+            newton_relative_tolerance: z,
+            theta_limit_rad: z,
+            phi_limit_rad: z,
+            thrust_min_n: z,
+            thrust_max_n: z,
+            delta_thrust_limit_n: z,
+            flap_limit_rad: z,
+        }
+    }
+
     /// The paper's gains (K_Ω = 1, K_θ = 0.1, V_c = 12.19 m/s) and the project's limits.
     pub fn seed() -> Self {
         Self {
@@ -192,6 +214,15 @@ pub struct NdiMemory<T: Real> {
 }
 
 impl<T: Real> NdiMemory<T> {
+    /// Zero controls and attitude (the default), in `const` contexts.
+    pub const fn zero() -> Self {
+        Self {
+            controls: Controls::zero(),
+            theta_c_rad: T::ZERO,
+            phi_c_rad: T::ZERO,
+        }
+    }
+
     /// Start from a trim solution (φ_c = 0).
     pub fn from_trim(trim: &TrimSolution<T>) -> Self {
         Self {
@@ -233,6 +264,24 @@ pub struct NdiOutput<T: Real> {
 }
 
 impl<T: Real> NdiOutput<T> {
+    /// Every output zero (the default), in `const` contexts.
+    pub const fn zero() -> Self {
+        Self {
+            theta_c_rad: T::ZERO,
+            phi_c_rad: T::ZERO,
+            euler_rate_demand: Euler312Rates::zero(),
+            omega_c_ma_rad_s: zero_vector3(),
+            omega_dot_d_ma_rad_s2: zero_vector3(),
+            omega_error_integral_ma_rad: zero_vector3(),
+            moment_required_ma_n_m: zero_vector3(),
+            controls: Controls::zero(),
+            newton_iterations: 0,
+            newton_residual_n: T::ZERO,
+            moment_residual_n_m: T::ZERO,
+            flags: NdiFlags(0),
+        }
+    }
+
     /// The memory to pass to the next step.
     pub fn memory(&self) -> NdiMemory<T> {
         NdiMemory {

@@ -1,12 +1,10 @@
 //! The stateful shape estimator: reconstruction once per sensor frame and the low-passed
 //! deformation rates.
 
-use super::{
-    CurvatureProfile, DT_RANGE_S, Extrapolation, HalfWing, Interpolation, NodeShape, WingGeometry,
-    reconstruct,
-};
+use super::{CurvatureProfile, DT_RANGE_S, NodeShape, WingGeometry, reconstruct};
 use crate::Real;
 use crate::kinematics::log_so3;
+use crate::real::zero_vector3;
 use nalgebra::Vector3;
 
 /// Outcome of one [`ShapeEstimator::update`].
@@ -21,6 +19,16 @@ pub struct ShapeStatus {
     pub rates_valid: bool,
     /// `dt_s` was outside [`DT_RANGE_S`] (or non-finite): rates were held, not updated.
     pub bad_dt: bool,
+}
+
+impl ShapeStatus {
+    /// No update yet (the default), in `const` contexts.
+    pub const BLANK: Self = Self {
+        valid_station_count: 0,
+        no_valid_stations: false,
+        rates_valid: false,
+        bad_dt: false,
+    };
 }
 
 /// Preallocated shape estimator: geometry, curvature workspace, current and previous shapes and
@@ -83,29 +91,17 @@ impl<T: Real, const NS: usize, const NN: usize> ShapeEstimator<T, NS, NN> {
     }
 
     /// Storage for [`Self::reset`]: no station, the nodes at the root.
-    pub(crate) fn blank() -> Self {
-        let half = HalfWing::straight_with_kinks(T::one(), &[]);
+    pub(crate) const fn blank() -> Self {
         Self {
-            geometry: WingGeometry {
-                right: half,
-                left: half,
-                node_count: 0,
-                station_count: 0,
-                node_arc_length_m: [T::zero(); NN],
-                station_arc_length_m: [T::zero(); NS],
-                extrapolation: Extrapolation::TaperToTip,
-                interpolation: Interpolation::Linear,
-                substeps: 1,
-                rate_filter_time_constant_s: T::zero(),
-            },
-            profile: CurvatureProfile::default(),
+            geometry: WingGeometry::blank(),
+            profile: CurvatureProfile::blank(),
             shape: NodeShape::zeroed(),
             previous: NodeShape::zeroed(),
             undeformed: NodeShape::zeroed(),
-            velocity_rel_r_m_s: [Vector3::zeros(); NN],
-            omega_rel_r_rad_s: [Vector3::zeros(); NN],
+            velocity_rel_r_m_s: [zero_vector3(); NN],
+            omega_rel_r_rad_s: [zero_vector3(); NN],
             updates: 0,
-            status: ShapeStatus::default(),
+            status: ShapeStatus::BLANK,
         }
     }
 

@@ -3,6 +3,7 @@
 
 use super::{MAX_KINKS_PER_HALF, MAX_POINTS, MAX_SUBSTEPS};
 use crate::Real;
+use crate::real::{zero_matrix3, zero_vector3};
 use nalgebra::{Matrix3, Vector3};
 
 /// A kink of the undeformed reference line: the frame jumps by a rotation about the local
@@ -32,6 +33,19 @@ pub struct HalfWing<T> {
 }
 
 impl<T: Real> HalfWing<T> {
+    /// No kink, zero length: storage to be overwritten (built at compile time).
+    pub(crate) const fn blank() -> Self {
+        Self {
+            kink_count: 0,
+            kinks: [Kink {
+                abs_arc_length_m: T::ZERO,
+                dihedral_rad: T::ZERO,
+            }; MAX_KINKS_PER_HALF],
+            initial_curvature_b_per_m: [zero_vector3(); MAX_KINKS_PER_HALF + 1],
+            tip_abs_arc_length_m: T::ZERO,
+        }
+    }
+
     /// Straight, untwisted half wing of length `tip_abs_arc_length_m` with the given kinks
     /// (`(|s| m, dihedral rad)`, at most [`MAX_KINKS_PER_HALF`]; extra entries are ignored).
     pub fn straight_with_kinks(tip_abs_arc_length_m: T, kinks: &[(T, T)]) -> Self {
@@ -138,6 +152,23 @@ pub struct WingGeometry<T, const NS: usize, const NN: usize> {
 }
 
 impl<T: Real, const NS: usize, const NN: usize> WingGeometry<T, NS, NN> {
+    /// No node and no station: storage to be overwritten (built at compile time; not a
+    /// geometry [`Self::new`] would accept).
+    pub(crate) const fn blank() -> Self {
+        Self {
+            right: HalfWing::blank(),
+            left: HalfWing::blank(),
+            node_count: 0,
+            station_count: 0,
+            node_arc_length_m: [T::ZERO; NN],
+            station_arc_length_m: [T::ZERO; NS],
+            extrapolation: Extrapolation::TaperToTip,
+            interpolation: Interpolation::Linear,
+            substeps: 0,
+            rate_filter_time_constant_s: T::ZERO,
+        }
+    }
+
     /// Validate and build a geometry from the node and station arc lengths in use (at most `NN`
     /// and `NS` of them). `substeps` = 4 and τ = 0.1 s are reasonable defaults for the
     /// reference wing (see the tests for the discretisation error they give).
@@ -262,14 +293,14 @@ impl<T, const NN: usize> NodeShape<T, NN> {
     }
 
     /// No node, all entries zero: storage to be overwritten (zero fills keep the code small).
-    pub(crate) fn zeroed() -> Self
+    pub(crate) const fn zeroed() -> Self
     where
         T: Real,
     {
         Self {
             node_count: 0,
-            position_r_m: [Vector3::zeros(); NN],
-            c_br: [Matrix3::zeros(); NN],
+            position_r_m: [zero_vector3(); NN],
+            c_br: [zero_matrix3(); NN],
         }
     }
 

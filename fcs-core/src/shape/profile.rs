@@ -3,6 +3,7 @@
 
 use super::{Extrapolation, Interpolation, MAX_ABS_CURVATURE_PER_M, WingGeometry};
 use crate::Real;
+use crate::real::zero_vector3;
 use nalgebra::Vector3;
 
 /// Valid stations compacted and sorted (workspace of the reconstruction).
@@ -46,6 +47,20 @@ impl<T: Real, const NS: usize> Default for CurvatureProfile<T, NS> {
 }
 
 impl<T: Real, const NS: usize> CurvatureProfile<T, NS> {
+    /// No station, all entries zero: storage for [`Self::build`] (built at compile time).
+    pub(crate) const fn blank() -> Self {
+        Self {
+            count: 0,
+            s_m: [T::ZERO; NS],
+            kappa_b_per_m: [zero_vector3(); NS],
+            slope_b_per_m2: [zero_vector3(); NS],
+            extrapolation: Extrapolation::TaperToTip,
+            interpolation: Interpolation::Linear,
+            tip_right_m: T::ZERO,
+            tip_left_m: T::ZERO,
+        }
+    }
+
     /// Rebuild from one frame of measurements: station j is used if `valid[j]` and all three
     /// components of `kappa_b_per_m[j]` are finite and within ±[`MAX_ABS_CURVATURE_PER_M`].
     /// Returns the number of valid stations.

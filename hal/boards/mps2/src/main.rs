@@ -20,9 +20,15 @@ use fcs_core::executive::{Executive, Serviced};
 use fcs_core::vehicle::FlightController;
 use hal::codec::FlightComputerKinds;
 use hal::serial::SerialLink;
+use static_cell::ConstStaticCell;
 
 /// The board's link: UART0, timed by SysTick, decoding what a flight computer receives.
 type Link = SerialLink<uart::CmsdkUart, clock::SysTickClock, FlightComputerKinds>;
+
+/// The controller (about 39 KB): built at compile time as all zeros, so it sits in `.bss`
+/// and the executive configures it in place; no copy of it is ever made on the stack.
+static CONTROLLER: ConstStaticCell<FlightController<f32>> =
+    ConstStaticCell::new(FlightController::unconfigured());
 
 #[entry]
 fn main() -> ! {
@@ -48,11 +54,10 @@ fn main() -> ! {
     ) else {
         halt()
     };
-    // The controller (about 39 KB) lives in static storage, not on the stack.
-    let Some(slot) = cortex_m::singleton!(CONTROLLER: Option<FlightController<f32>> = None) else {
+    let Some(controller) = CONTROLLER.try_take() else {
         halt()
     };
-    let mut executive = Executive::new(slot, counter, probe);
+    let mut executive = Executive::new(controller, counter, probe);
     loop {
         // A link error is a UART error, which this UART cannot report; keep serving.
         if let Ok(Serviced::Idle) = executive.service(link) {
