@@ -508,3 +508,50 @@ fn counts_beyond_the_capacities_or_the_frame_are_refused() {
         Err(ConfigError::Mass(_))
     ));
 }
+
+/// A controller built at compile time answers in Standby with the neutral command and
+/// refuses missions until it is configured; configuring it in place, again after flying,
+/// gives bit for bit the controller `init` builds (no state survives a re-configuration).
+#[test]
+fn an_unconfigured_controller_stands_by_and_configuring_in_place_equals_init() {
+    static BLANK: FlightController<f32> = FlightController::unconfigured();
+    let mut c = BLANK;
+    assert!(!c.is_configured());
+    let frame = support::level_flight_frame(0);
+    let out = c.step(&frame);
+    assert_eq!(out.command.answers_seq, frame.seq);
+    assert_eq!(out.command.mode, ControllerMode::Standby);
+    assert_eq!(out.command.thrust_n, [0.0; 5]);
+    assert_eq!(out.telemetry.mode, ControllerMode::Standby);
+    let mission = MissionUpload {
+        path: PathSpec::circle([3048.0, 0.0], 3048.0, TurnDirection::Clockwise),
+        ..MissionUpload::default()
+    };
+    assert_eq!(
+        c.upload_mission(&mission).unwrap_err(),
+        ConfigError::Unconfigured
+    );
+
+    let cfg = support::seed_config::<f32>(45.35);
+    let fly = |c: &mut FlightController<f32>| -> Vec<StepOutput> {
+        (0..60)
+            .map(|k| c.step(&support::level_flight_frame(k)))
+            .collect()
+    };
+    let mut fresh = FlightController::<f32>::init(cfg, &mission).unwrap();
+    let reference = fly(&mut fresh);
+    assert_eq!(fresh.mode(), ControllerMode::Normal);
+
+    c.configure(&cfg, &mission).unwrap();
+    assert!(c.is_configured());
+    assert_eq!(fly(&mut c), reference);
+    // Again, over the state of a flown controller.
+    c.configure(&cfg, &mission).unwrap();
+    assert_eq!(fly(&mut c), reference);
+    // A refused configuration leaves it unconfigured.
+    let mut bad = cfg;
+    bad.geometry.node_count = 0;
+    assert!(c.configure(&bad, &mission).is_err());
+    assert!(!c.is_configured());
+    assert_eq!(c.step(&frame).command.mode, ControllerMode::Standby);
+}

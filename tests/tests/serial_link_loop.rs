@@ -187,7 +187,7 @@ fn answer(ground: &mut Link) -> (Telemetry, hal::BoardReport, ActuatorCommand) {
 #[test]
 fn the_executive_flies_only_a_valid_parameter_set_and_then_like_direct_calls() {
     let (mut ground, mut flight) = linked_pair();
-    let mut slot: Box<Option<FlightController<f32>>> = Box::new(None);
+    let mut slot = Box::new(FlightController::<f32>::unconfigured());
     let mut exec = Executive::new(&mut slot, Ticks, NoStack);
     let mission = MissionUpload {
         mission_id: 3,
