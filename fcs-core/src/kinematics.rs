@@ -425,6 +425,28 @@ pub fn reorthonormalize<T: Real>(c: &Matrix3<T>) -> Matrix3<T> {
     c * e * T::cast_f64(0.5)
 }
 
+impl<T: Real> Euler312<T> {
+    /// All angles zero, in `const` contexts.
+    pub const fn zero() -> Self {
+        Self {
+            psi_rad: T::ZERO,
+            theta_rad: T::ZERO,
+            phi_rad: T::ZERO,
+        }
+    }
+}
+
+impl<T: Real> Euler312Rates<T> {
+    /// All rates zero, in `const` contexts.
+    pub const fn zero() -> Self {
+        Self {
+            psi_dot_rad_s: T::ZERO,
+            theta_dot_rad_s: T::ZERO,
+            phi_dot_rad_s: T::ZERO,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -485,27 +507,5 @@ mod tests {
         let (c, st) = dcm_from_quaternion(&[0.0_f64; 4]);
         assert_eq!(st, QuaternionStatus::Degenerate);
         assert_eq!(c, Matrix3::identity());
-    }
-}
-
-impl<T: Real> Euler312<T> {
-    /// All angles zero, in `const` contexts.
-    pub const fn zero() -> Self {
-        Self {
-            psi_rad: T::ZERO,
-            theta_rad: T::ZERO,
-            phi_rad: T::ZERO,
-        }
-    }
-}
-
-impl<T: Real> Euler312Rates<T> {
-    /// All rates zero, in `const` contexts.
-    pub const fn zero() -> Self {
-        Self {
-            psi_dot_rad_s: T::ZERO,
-            theta_dot_rad_s: T::ZERO,
-            phi_dot_rad_s: T::ZERO,
-        }
     }
 }

@@ -46,15 +46,15 @@ fn sensor_frame<const NSTRIP: usize>(
     u: &Controls<f64>,
     k: u64,
 ) -> SensorFrame {
-    let c_mi = dcm_from_euler_312(s.euler.psi_rad, s.euler.theta_rad, s.euler.phi_rad);
-    let c_im = c_mi.transpose();
+    let c_ma_i = dcm_from_euler_312(s.euler.psi_rad, s.euler.theta_rad, s.euler.phi_rad);
+    let c_i_ma = c_ma_i.transpose();
     // Root point relative to the cg, MA (= R) components.
     let root_ma = -ac.cg_r_m;
-    let root_i = s.position_i_m + c_im * root_ma;
-    let v_root_i = c_im * (s.velocity_ma_m_s + s.omega_ma_rad_s.cross(&root_ma));
+    let root_i = s.position_i_m + c_i_ma * root_ma;
+    let v_root_i = c_i_ma * (s.velocity_ma_m_s + s.omega_ma_rad_s.cross(&root_ma));
     let loads = forces_and_moments(ac, &s.motion(), u);
     let specific = (loads.force_ma_n - loads.gravity_force_ma_n) / ac.mass_kg;
-    let q = quaternion_from_dcm(&c_im);
+    let q = quaternion_from_dcm(&c_i_ma);
     let mut f = SensorFrame::EMPTY;
     f.seq = k as u32;
     f.time_ns = k * (DT_S * 1e9) as u64;
@@ -175,8 +175,8 @@ impl<const NS: usize, const NN: usize, const NM: usize, const NSTRIP: usize>
             omega_ma_rad_s: Vector3::zeros(),
         };
         // Put the root at the inertial origin.
-        let c_im = dcm_from_euler_312(0.0, trim.theta_c_rad, 0.0).transpose();
-        state.position_i_m = c_im * plant.cg_r_m;
+        let c_i_ma = dcm_from_euler_312(0.0, trim.theta_c_rad, 0.0).transpose();
+        state.position_i_m = c_i_ma * plant.cg_r_m;
         let mut l = Self {
             ctl,
             plant,

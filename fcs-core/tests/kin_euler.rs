@@ -36,15 +36,15 @@ fn elementary_rotations_and_312_product() {
     }
     // C3(psi) about +Z with the aircraft flying +Y: psi = +90 deg makes the body axis 2 (nose)
     // point along inertial -X (right-handed yaw to the left).
-    let c_mi = dcm_from_euler_312(std::f64::consts::FRAC_PI_2, 0.0, 0.0);
-    let nose_i = c_mi.transpose() * Vector3::y();
+    let c_ma_i = dcm_from_euler_312(std::f64::consts::FRAC_PI_2, 0.0, 0.0);
+    let nose_i = c_ma_i.transpose() * Vector3::y();
     assert!((nose_i - Vector3::new(-1.0, 0.0, 0.0)).norm() < 1e-15);
     // theta positive pitches the nose up (+Z).
-    let c_mi = dcm_from_euler_312(0.0, 0.1, 0.0);
-    assert!(((c_mi.transpose() * Vector3::y()).z - 0.1_f64.sin()).abs() < 1e-15);
+    let c_ma_i = dcm_from_euler_312(0.0, 0.1, 0.0);
+    assert!(((c_ma_i.transpose() * Vector3::y()).z - 0.1_f64.sin()).abs() < 1e-15);
     // phi positive: right wing (axis 1) goes down.
-    let c_mi = dcm_from_euler_312(0.0, 0.0, 0.2);
-    assert!(((c_mi.transpose() * Vector3::x()).z + 0.2_f64.sin()).abs() < 1e-15);
+    let c_ma_i = dcm_from_euler_312(0.0, 0.0, 0.2);
+    assert!(((c_ma_i.transpose() * Vector3::x()).z + 0.2_f64.sin()).abs() < 1e-15);
 }
 
 #[test]

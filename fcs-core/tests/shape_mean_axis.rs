@@ -193,7 +193,7 @@ fn rigid_cg_and_inertia_equal_independent_computation() {
         );
         assert!((est.out.inertia_cg_r_kg_m2 - i).norm() < 1e-9 * i.norm());
         // Inertia in MA components is the same tensor rotated.
-        let q = est.out.c_rm;
+        let q = est.out.c_r_ma;
         assert!((est.out.inertia_cg_ma_kg_m2 - q.transpose() * i * q).norm() < 1e-9 * i.norm());
     }
     // Undeformed dihedral wing: cg above the root line by the outboard mass' height.
@@ -264,7 +264,7 @@ fn mean_axis_orientation_properties() {
     let (e_root, _) = euler_312_from_dcm(&rm.c_ri);
     // 1. Undeformed: mean axes = root axes.
     est.update(&kinked_shape(10.0), &ZERO, &ZERO, &rm);
-    assert!((est.out.c_rm - Matrix3::identity()).norm() < 1e-14);
+    assert!((est.out.c_r_ma - Matrix3::identity()).norm() < 1e-14);
     // 2. Symmetric bending (U shape, tips up), from the reconstruction, with every mass in the
     //    plane of the reference line (pods straight below it): by mirror symmetry and because
     //    pure flat bending does not rotate sections about axis 1, the best fit is the identity:
@@ -282,9 +282,9 @@ fn mean_axis_orientation_properties() {
     shape_est.update(&kappa, &[true; NS], 0.01);
     est.update(&shape_est.shape, &ZERO, &ZERO, &rm);
     assert!(
-        (est.out.c_rm - Matrix3::identity()).norm() < 1e-13,
+        (est.out.c_r_ma - Matrix3::identity()).norm() < 1e-13,
         "{}",
-        est.out.c_rm
+        est.out.c_r_ma
     );
     let e = est.out.euler_ma;
     assert!((e.psi_rad - e_root.psi_rad).abs() < 1e-13);
@@ -299,7 +299,7 @@ fn mean_axis_orientation_properties() {
     //    the mass-weighted best fit pitches nose up (rotation about axis 1 only, by symmetry).
     let mut est_fwd = estimator();
     est_fwd.update(&shape_est.shape, &ZERO, &ZERO, &rm);
-    let q = est_fwd.out.c_rm;
+    let q = est_fwd.out.c_r_ma;
     let pitch = q[(2, 1)].atan2(q[(1, 1)]);
     assert!(pitch > 1e-3, "pitch {pitch}");
     assert!((q - c1(pitch).transpose()).norm() < 1e-13);
@@ -315,7 +315,7 @@ fn mean_axis_orientation_properties() {
     }
     let mut est_b = MeanAxisEstimator::new(mass_model(), &base, RotaryInertia::Include).unwrap();
     est_b.update(&rotated, &ZERO, &ZERO, &rm);
-    assert!((est_b.out.c_rm - q0).norm() < 1e-12);
+    assert!((est_b.out.c_r_ma - q0).norm() < 1e-12);
     // 4. Uniform twist β of a straight wing with all masses on the line: the positions do not
     //    change, the section distributions rotate: the mean axes pitch by exactly β.
     let mut line = MassModel::<f64, NN>::default();
@@ -328,11 +328,11 @@ fn mean_axis_orientation_properties() {
         *c = c1(beta);
     }
     est_t.update(&twisted, &ZERO, &ZERO, &rm);
-    assert!((est_t.out.c_rm - c1(beta).transpose()).norm() < 1e-13);
+    assert!((est_t.out.c_r_ma - c1(beta).transpose()).norm() < 1e-13);
     // 5. Best fit is locally optimal: any small rotation of Q increases the weighted misfit.
     let helix = helix_shape(&Vector3::new(0.004, -0.02, 0.003));
     est.update(&helix, &ZERO, &ZERO, &rm);
-    let q = est.out.c_rm;
+    let q = est.out.c_r_ma;
     let cost = |qq: &Matrix3<f64>| -> f64 {
         // Σ m |ρ − Q ρ0|² + distribution term −2 tr(Q^T Σ C^T S C0) (constant parts dropped).
         let mm = mass_model();
@@ -447,7 +447,7 @@ fn degenerate_inputs_give_status_not_panic() {
     let st = e1.update(&kinked_shape(0.0), &ZERO, &ZERO, &root(omega));
     assert!(st.inertia_singular && st.attitude_ill_conditioned);
     assert_eq!(e1.out.omega_ma_r_rad_s, omega);
-    assert!(e1.out.c_mi.iter().all(|x| x.is_finite()));
+    assert!(e1.out.c_ma_i.iter().all(|x| x.is_finite()));
     // SPD solve
     let a = Matrix3::new(4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0);
     let b = Vector3::new(1.0, -2.0, 0.5);
@@ -520,7 +520,7 @@ fn combined_estimator_f32_agrees_with_f64() {
     let cg_err = (a.cg_r_m - b.cg_r_m.cast::<f64>()).norm();
     let i_err = (a.inertia_cg_ma_kg_m2 - b.inertia_cg_ma_kg_m2.cast::<f64>()).norm()
         / a.inertia_cg_ma_kg_m2.norm();
-    let q_err = (a.c_mi - b.c_mi.cast::<f64>()).norm();
+    let q_err = (a.c_ma_i - b.c_ma_i.cast::<f64>()).norm();
     let w_err = (a.omega_ma_ma_rad_s - b.omega_ma_ma_rad_s.cast::<f64>()).norm();
     let v_err = (a.velocity_cg_ma_m_s - b.velocity_cg_ma_m_s.cast::<f64>()).norm();
     println!(
@@ -532,7 +532,7 @@ fn combined_estimator_f32_agrees_with_f64() {
     assert!(w_err < 5e-6 && v_err < 5e-4);
     // The mean axes differ from the root axes here (twist), and the cg is above the root.
     assert!(a.cg_r_m.z > 0.5);
-    assert!((a.c_rm - Matrix3::identity()).norm() > 1e-4);
+    assert!((a.c_r_ma - Matrix3::identity()).norm() > 1e-4);
 }
 
 #[test]
@@ -564,11 +564,11 @@ fn output_helpers_for_the_model_code() {
     for n in 0..NN {
         let r = shape.position_r_m[n];
         let v_true_r = rm.c_ri * rm.velocity_i_m_s + rm.omega_r_rad_s.cross(&r);
-        let v_ma = o.c_rm.transpose() * v_true_r;
+        let v_ma = o.c_r_ma.transpose() * v_true_r;
         assert!((o.rigid_velocity_ma_m_s(&r) - v_ma).norm() < 1e-12);
         assert!((o.velocity_ma_m_s(&r, &Vector3::zeros()) - v_ma).norm() < 1e-12);
         // C^{BM} C^{MR} = C^{BR}
-        assert!((o.c_bm(&shape.c_br[n]) * o.c_rm.transpose() - shape.c_br[n]).norm() < 1e-14);
+        assert!((o.c_bm(&shape.c_br[n]) * o.c_r_ma.transpose() - shape.c_br[n]).norm() < 1e-14);
     }
     // The cg itself is at the origin of the mean axes.
     assert!(o.position_ma_m(&o.cg_r_m).norm() == 0.0);
@@ -604,8 +604,8 @@ fn buckens_vs_tisserand(eps: f64, base: &Vector3<f64>) -> (Vector3<f64>, Vector3
     let mut em = estimator();
     em.update(&sm, &ZERO, &ZERO, &rm);
     // d/dt C^{RM} = ω~ C^{RM} (ω: rate of M relative to R, R components).
-    let qd = (ep.out.c_rm - em.out.c_rm) / (2.0 * dt);
-    let wt = qd * e0.out.c_rm.transpose();
+    let qd = (ep.out.c_r_ma - em.out.c_r_ma) / (2.0 * dt);
+    let wt = qd * e0.out.c_r_ma.transpose();
     let w_b = Vector3::new(wt[(2, 1)], wt[(0, 2)], wt[(1, 0)]);
     (w_b, e0.out.omega_ma_r_rad_s)
 }
@@ -663,9 +663,9 @@ fn blended_orientation_converges_to_buckens_and_follows_eq13() {
     let rm = root(Vector3::new(0.0, 0.0, 0.01));
     let dt = 0.02;
     est.update_with_dt(&a, &ZERO, &ZERO, &rm, dt);
-    assert_eq!(est.out.c_rm, est.out.c_rm_buckens); // initialised to the fit
+    assert_eq!(est.out.c_r_ma, est.out.c_r_ma_buckens); // initialised to the fit
     let angle = |e: &MeanAxisEstimator<f64, NN, NM>| {
-        fcs_core::kinematics::log_so3(&(e.out.c_rm.transpose() * e.out.c_rm_buckens)).norm()
+        fcs_core::kinematics::log_so3(&(e.out.c_r_ma.transpose() * e.out.c_r_ma_buckens)).norm()
     };
     est.update_with_dt(&b, &ZERO, &ZERO, &rm, dt);
     let alpha = dt / (0.5 + dt);
@@ -711,7 +711,7 @@ fn blended_orientation_converges_to_buckens_and_follows_eq13() {
                 )
             });
             m.update(&kappa, &[true; NS], dt, &rm);
-            let q = m.mean_axis.out.c_rm;
+            let q = m.mean_axis.out.c_r_ma;
             if k > 200 {
                 // ω~ ≈ (Q − Q_prev) Q^T / dt at mid-interval vs the mean of Ω_M − Ω_R.
                 let wt = (q - prev_q) * q.transpose() / dt;

@@ -101,7 +101,7 @@ proptest! {
             let o = &est.mean_axis.out;
             if !m.non_finite_input {
                 prop_assert!(finite_vec(&o.cg_r_m) && finite_vec(&o.omega_ma_ma_rad_s));
-                prop_assert!(finite_mat(&o.inertia_cg_ma_kg_m2) && finite_mat(&o.c_mi));
+                prop_assert!(finite_mat(&o.inertia_cg_ma_kg_m2) && finite_mat(&o.c_ma_i));
                 prop_assert!(finite_mat(&o.inertia_cg_dot_ma_kg_m2_s));
                 prop_assert!(finite_vec(&o.velocity_cg_i_m_s));
                 prop_assert!(o.euler_ma.theta_rad.is_finite());

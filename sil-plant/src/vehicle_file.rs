@@ -24,8 +24,9 @@ use serde::Deserialize;
 pub const DEFAULT_PAYLOAD_KG: f64 = 45.35;
 /// Default air density (kg/m³): sea level (reference §1.4).
 pub const DEFAULT_AIR_DENSITY_KG_M3: f64 = 1.225;
-/// Engines on the vehicle (the controller allocates thrust to five, paper Fig. 1).
-pub const ENGINE_COUNT: usize = 5;
+/// Engines on the vehicle (the controller allocates thrust to five, paper Fig. 1): the
+/// message contract's count.
+pub use hal::ENGINE_COUNT;
 
 /// `[[airfoils]]` entry: strip-theory coefficients of one structural section (reference §1.3).
 /// Chord and reference axis come from the structure's segments.

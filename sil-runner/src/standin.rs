@@ -267,10 +267,10 @@ impl StandinPlant {
             theta_rad: trim.theta_rad,
             phi_rad: 0.0,
         };
-        let c_im = dcm_from_euler_312(euler.psi_rad, euler.theta_rad, euler.phi_rad).transpose();
+        let c_i_ma = dcm_from_euler_312(euler.psi_rad, euler.theta_rad, euler.phi_rad).transpose();
         let root = Vector3::from(root_position_i_m);
         let state = RigidBodyState {
-            position_i_m: root + c_im * (model.c_ma_r * model.cg_r_m),
+            position_i_m: root + c_i_ma * (model.c_ma_r * model.cg_r_m),
             euler,
             velocity_ma_m_s: c1(trim.theta_rad) * Vector3::new(0.0, speed_m_s, 0.0),
             omega_ma_rad_s: Vector3::zeros(),
@@ -343,10 +343,10 @@ impl StandinPlant {
     /// Truth outputs now.
     pub fn truth(&self) -> Truth {
         let s = &self.state;
-        let c_im = s.motion().c_ma_i.transpose();
-        let root = s.position_i_m + c_im * self.root_ma();
+        let c_i_ma = s.motion().c_ma_i.transpose();
+        let root = s.position_i_m + c_i_ma * self.root_ma();
         let v = s.velocity_ma_m_s;
-        let vi = c_im * v;
+        let vi = c_i_ma * v;
         Truth {
             time_s: self.time_s(),
             cg_position_i_m: s.position_i_m.into(),
@@ -384,8 +384,8 @@ impl StandinPlant {
         let k = self.frame;
         let s = self.state;
         let ac = &self.model;
-        let c_mi = s.motion().c_ma_i;
-        let c_im = c_mi.transpose();
+        let c_ma_i = s.motion().c_ma_i;
+        let c_i_ma = c_ma_i.transpose();
         let c_r_ma: Matrix3<f64> = ac.c_ma_r.transpose();
         let r = self.root_ma();
         let w = s.omega_ma_rad_s;
@@ -396,12 +396,12 @@ impl StandinPlant {
             + w_dot.cross(&r)
             + w.cross(&w.cross(&r));
         let v_root_ma = s.velocity_ma_m_s + w.cross(&r);
-        let root_i = s.position_i_m + c_im * r;
-        let v_root_i = c_im * v_root_ma;
+        let root_i = s.position_i_m + c_i_ma * r;
+        let v_root_i = c_i_ma * v_root_ma;
         let w_r = c_r_ma * w;
         let f_r = c_r_ma * specific_ma;
         let v_r = c_r_ma * v_root_ma;
-        let q = quaternion_from_dcm(&(c_im * ac.c_ma_r));
+        let q = quaternion_from_dcm(&(c_i_ma * ac.c_ma_r));
 
         let n = self.noise;
         let mut f = SensorFrame::EMPTY;
@@ -477,10 +477,10 @@ impl StandinPlant {
     pub fn set_payload(&mut self, payload_kg: f64) -> Result<(), StandinError> {
         let new = with_payload(&self.model, self.payload_kg, payload_kg)?;
         let s = self.state;
-        let c_mi = s.motion().c_ma_i;
-        let c_ri = self.model.c_ma_r.transpose() * c_mi;
+        let c_ma_i = s.motion().c_ma_i;
+        let c_ri = self.model.c_ma_r.transpose() * c_ma_i;
         // Root-frame description of the motion, unchanged by the payload.
-        let root_i = s.position_i_m + c_mi.transpose() * self.root_ma();
+        let root_i = s.position_i_m + c_ma_i.transpose() * self.root_ma();
         let omega_r = self.model.c_ma_r.transpose() * s.omega_ma_rad_s;
         let d_r = new.cg_r_m - self.model.cg_r_m; // new cg − old cg, R components
         let v_new_cg_r = self.model.c_ma_r.transpose() * s.velocity_ma_m_s + omega_r.cross(&d_r);

@@ -168,7 +168,7 @@ fn residual_at_trim<T: Real>(
     let motion = Motion {
         velocity_ma_m_s: out.velocity_cg_ma_m_s,
         omega_ma_rad_s: Vector3::zeros(),
-        c_ma_i: out.c_mi,
+        c_ma_i: out.c_ma_i,
     };
     let l = forces_and_moments(ac, &motion, &trim_controls(t));
     (
@@ -222,7 +222,7 @@ fn reconstructed_shape_and_strip_angles_match_the_plant() {
             assert!(err.abs() < tol, "strip {e}: alpha error {err}");
         }
         // The mean axes sit 1.36 mrad nose-up of the root frame (Buckens fit of the U shape).
-        let pitch = log_so3(&out.c_rm).x;
+        let pitch = log_so3(&out.c_r_ma).x;
         assert!((pitch - 1.357e-3).abs() < 1e-5, "{pitch}");
     }
 }
@@ -243,7 +243,7 @@ fn onboard_strips_sit_at_the_plant_load_points() {
         let r_mid = t.state.r_i_m[e] + g.c_start.transpose() * tangent * (0.5 * ds);
         let lever = (t.state.r_i_m[e] + t.state.r_i_m[e + 1]) * 0.25 + r_mid * 0.5;
         let plant_r = c_ri * (lever - t.state.r_i_m[nc]);
-        let model_r = out.c_rm * ac.strips[e].position_ma_m + out.cg_r_m;
+        let model_r = out.c_r_ma * ac.strips[e].position_ma_m + out.cg_r_m;
         worst = worst.max((model_r - plant_r).norm());
     }
     // Measured 5e-9 m; the chord midpoints were up to 2.0 mm above them (root strips).
@@ -301,7 +301,7 @@ fn onboard_model_balances_at_the_plant_trim() {
         // mean-axis offset, its root angle of attack.
         let tr = trim_level_flight(&ac, SPEED_M_S, 32);
         assert!(tr.converged);
-        let offset = log_so3(&out.c_rm).x;
+        let offset = log_so3(&out.c_r_ma).x;
         assert!((tr.controls.thrust_n - t.thrust_per_engine_n).abs() < 1e-3);
         assert!((tr.controls.elevator_rad - t.flap_rad).abs() < 1e-5);
         assert!(
@@ -332,7 +332,7 @@ fn f32_onboard_model_balances_at_the_plant_trim() {
 fn steady_state(
     da: &DeformedAircraft,
     ac: &RigidAircraft<f64, NSTRIP>,
-    c_rm: &Matrix3<f64>,
+    c_r_ma: &Matrix3<f64>,
     bias_n_m: f64,
     integral: bool,
 ) -> [f64; 6] {
@@ -365,14 +365,14 @@ fn steady_state(
             c_ma_i: c1(theta_c),
         };
         let lf = forces_and_moments(ac, &commanded, &u);
-        let c_mi = c_rm.transpose() * c_ri;
+        let c_ma_i = c_r_ma.transpose() * c_ri;
         let actual = Motion {
-            velocity_ma_m_s: c_mi * Vector3::new(0.0, v, 0.0),
+            velocity_ma_m_s: c_ma_i * Vector3::new(0.0, v, 0.0),
             omega_ma_rad_s: Vector3::zeros(),
-            c_ma_i: c_mi,
+            c_ma_i,
         };
         let lm = forces_and_moments(ac, &actual, &u);
-        let theta_ma = euler_312_from_dcm(&c_mi).0.theta_rad;
+        let theta_ma = euler_312_from_dcm(&c_ma_i).0.theta_rad;
         let m_req = i11 * gain * (theta_c - theta_ma);
         SVector::<f64, 6>::from_column_slice(&[
             fp.y / w,
@@ -416,26 +416,26 @@ fn closed_loop_steady_state_holds_the_commanded_speed_and_altitude() {
     let da = DeformedAircraft::from_trim(&m, &t);
     // Measured: 12.1849 m/s, altitude +0.024 m (the SIL deformed run: 12.185 m/s, +0.015 m
     // at 600 s). Before the strip-centre fix: 12.0618 m/s, +0.60 m (SIL: 12.06, +0.59).
-    let x = steady_state(&da, &ac, &out.c_rm, 0.0, false);
+    let x = steady_state(&da, &ac, &out.c_r_ma, 0.0, false);
     let dh = -x[5] * LH_M;
     assert!((x[0] - SPEED_M_S).abs() < 0.02, "speed {}", x[0]);
     assert!(dh.abs() < 0.05, "altitude offset {dh} m");
     // The mechanism: the old model's pitch-moment error (strip placement: 0.174 N m more
     // nose-down than the plant) reproduces the SIL's offset; the sensitivity is about 3.4 m and
     // 0.7 m/s per N m.
-    let old = steady_state(&da, &ac, &out.c_rm, -0.174, false);
+    let old = steady_state(&da, &ac, &out.c_r_ma, -0.174, false);
     let dh_old = -old[5] * LH_M;
     assert!((old[0] - 12.06).abs() < 0.01, "speed {}", old[0]);
     assert!((dh_old - 0.59).abs() < 0.03, "altitude offset {dh_old} m");
     assert!((old[2] - 31.85).abs() < 0.05, "thrust {}", old[2]);
     // Steady attitude error θ_MA − θ_c = ΔM / (I₁₁ K_Ω K_θ) (≈ 1.9 mrad for the old model).
-    let theta_err = |x: &[f64; 6]| x[1] + log_so3(&out.c_rm).x - x[4];
+    let theta_err = |x: &[f64; 6]| x[1] + log_so3(&out.c_r_ma).x - x[4];
     let predicted = 0.174 / (ac.inertia_cg_ma_kg_m2.m11 * 0.1);
     assert!(((theta_err(&old) - theta_err(&x)) / predicted - 1.0).abs() < 0.05);
     // With the rate-loop integral (seed K_I = 0.1 1/s², this project's addition) a moment error
     // no longer moves the steady state; what is left is the force (lift-law) residual.
-    let xi = steady_state(&da, &ac, &out.c_rm, 0.0, true);
-    let xi_old = steady_state(&da, &ac, &out.c_rm, -0.174, true);
+    let xi = steady_state(&da, &ac, &out.c_r_ma, 0.0, true);
+    let xi_old = steady_state(&da, &ac, &out.c_r_ma, -0.174, true);
     for (a, b) in xi.iter().zip(xi_old.iter()) {
         assert!((a - b).abs() < 1e-9, "{xi:?} vs {xi_old:?}");
     }

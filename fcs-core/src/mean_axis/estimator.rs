@@ -362,8 +362,8 @@ impl<T: Real, const NN: usize, const NM: usize> MeanAxisEstimator<T, NN, NM> {
         if q_b.is_none() {
             status.attitude_ill_conditioned = true;
         }
-        let q_b_or_prev = q_b.unwrap_or(self.out.c_rm_buckens);
-        let c_rm = match self.orientation {
+        let q_b_or_prev = q_b.unwrap_or(self.out.c_r_ma_buckens);
+        let c_r_ma = match self.orientation {
             OrientationMode::Buckens => q_b_or_prev,
             OrientationMode::Blended { time_constant_s } => {
                 let (lo, hi) = crate::shape::DT_RANGE_S;
@@ -373,7 +373,7 @@ impl<T: Real, const NN: usize, const NM: usize> MeanAxisEstimator<T, NN, NM> {
                     && time_constant_s.is_finite_real()
                     && time_constant_s >= T::zero();
                 if self.blend_initialized && dt_ok {
-                    let pred = exp_so3(&((omega_m - om) * dt_s)) * self.out.c_rm;
+                    let pred = exp_so3(&((omega_m - om) * dt_s)) * self.out.c_r_ma;
                     let blended = match q_b {
                         Some(qb) => {
                             let alpha = dt_s / (time_constant_s + dt_s);
@@ -388,10 +388,10 @@ impl<T: Real, const NN: usize, const NM: usize> MeanAxisEstimator<T, NN, NM> {
                 }
             }
         };
-        self.out.c_rm_buckens = q_b_or_prev;
-        let c_mr = c_rm.transpose();
-        let c_mi = c_mr * root.c_ri;
-        let (euler, est) = euler_312_from_dcm_with_psi(&c_mi, self.out.euler_ma.psi_rad);
+        self.out.c_r_ma_buckens = q_b_or_prev;
+        let c_ma_r = c_r_ma.transpose();
+        let c_ma_i = c_ma_r * root.c_ri;
+        let (euler, est) = euler_312_from_dcm_with_psi(&c_ma_i, self.out.euler_ma.psi_rad);
         status.euler = est;
         let c_ir = root.c_ri.transpose();
         let i_report = if include { i_tot } else { i_pts };
@@ -407,21 +407,21 @@ impl<T: Real, const NN: usize, const NM: usize> MeanAxisEstimator<T, NN, NM> {
         o.omega_ma_r_rad_s = omega_m;
         o.relative_momentum_r_kg_m_s = p_rel;
         o.relative_angular_momentum_r_kg_m2_s = h_rel;
-        o.c_rm = c_rm;
-        o.c_mi = c_mi;
+        o.c_r_ma = c_r_ma;
+        o.c_ma_i = c_ma_i;
         o.euler_ma = euler;
-        let (rates, rate_status) = euler_rates_from_omega(&euler, &(c_mr * omega_m));
+        let (rates, rate_status) = euler_rates_from_omega(&euler, &(c_ma_r * omega_m));
         o.euler_rates_ma = rates;
         if rate_status == EulerStatus::GimbalLock {
             status.euler = EulerStatus::GimbalLock;
         }
         o.position_cg_i_m = root.position_i_m + c_ir * cg;
         o.velocity_cg_i_m_s = c_ir * v_cg;
-        o.velocity_cg_ma_m_s = c_mr * v_cg;
-        o.omega_ma_ma_rad_s = c_mr * omega_m;
-        o.inertia_cg_ma_kg_m2 = c_mr * i_report * c_rm;
-        o.inertia_cg_dot_ma_kg_m2_s = c_mr * i_dot * c_rm;
-        o.angular_momentum_cg_ma_kg_m2_s = c_mr * h_tot;
+        o.velocity_cg_ma_m_s = c_ma_r * v_cg;
+        o.omega_ma_ma_rad_s = c_ma_r * omega_m;
+        o.inertia_cg_ma_kg_m2 = c_ma_r * i_report * c_r_ma;
+        o.inertia_cg_dot_ma_kg_m2_s = c_ma_r * i_dot * c_r_ma;
+        o.angular_momentum_cg_ma_kg_m2_s = c_ma_r * h_tot;
         o.velocity_root_r_m_s = v_root_r;
         o.omega_root_r_rad_s = om;
         self.status = status;

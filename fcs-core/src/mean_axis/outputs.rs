@@ -149,11 +149,11 @@ pub struct MeanAxisOutputs<T> {
     pub relative_angular_momentum_r_kg_m2_s: Vector3<T>,
     /// C^{RM}: maps mean-axis components to root components (the Buckens fit, or the blend of
     /// [`OrientationMode::Blended`]).
-    pub c_rm: Matrix3<T>,
-    /// The Buckens best fit Q of this update (equal to `c_rm` in `Buckens` mode).
-    pub c_rm_buckens: Matrix3<T>,
+    pub c_r_ma: Matrix3<T>,
+    /// The Buckens best fit Q of this update (equal to `c_r_ma` in `Buckens` mode).
+    pub c_r_ma_buckens: Matrix3<T>,
     /// C^{MI}: maps inertial components to mean-axis components.
-    pub c_mi: Matrix3<T>,
+    pub c_ma_i: Matrix3<T>,
     /// Mean-axis 3-1-2 Euler angles (psi_mi, theta_mi, phi_mi).
     pub euler_ma: Euler312<T>,
     /// Their rates from Ω_M by the inverse of Eq. 18 (bounded in gimbal lock, see
@@ -197,9 +197,9 @@ impl<T: Real> MeanAxisOutputs<T> {
             omega_ma_r_rad_s: z,
             relative_momentum_r_kg_m_s: z,
             relative_angular_momentum_r_kg_m2_s: z,
-            c_rm: zm,
-            c_rm_buckens: zm,
-            c_mi: zm,
+            c_r_ma: zm,
+            c_r_ma_buckens: zm,
+            c_ma_i: zm,
             euler_ma: Euler312::zero(),
             euler_rates_ma: Euler312Rates::zero(),
             position_cg_i_m: z,
@@ -217,12 +217,12 @@ impl<T: Real> MeanAxisOutputs<T> {
     /// Position of a point given relative to the root (R components) relative to the cg, in
     /// mean-axis components: C^{MR} (r − r_cg) (m).
     pub fn position_ma_m(&self, position_r_m: &Vector3<T>) -> Vector3<T> {
-        self.c_rm.transpose() * (position_r_m - self.cg_r_m)
+        self.c_r_ma.transpose() * (position_r_m - self.cg_r_m)
     }
 
     /// C^{BM} of a node frame given C^{BR}: maps mean-axis components to the node frame.
     pub fn c_bm(&self, c_br: &Matrix3<T>) -> Matrix3<T> {
-        c_br * self.c_rm
+        c_br * self.c_r_ma
     }
 
     /// Inertial velocity (M components, m/s) of a point of the wing frozen in its current shape
@@ -242,7 +242,7 @@ impl<T: Real> MeanAxisOutputs<T> {
         position_r_m: &Vector3<T>,
         velocity_rel_r_m_s: &Vector3<T>,
     ) -> Vector3<T> {
-        self.c_rm.transpose()
+        self.c_r_ma.transpose()
             * (self.velocity_root_r_m_s
                 + self.omega_root_r_rad_s.cross(position_r_m)
                 + velocity_rel_r_m_s)
@@ -265,9 +265,9 @@ impl<T: Real> Default for MeanAxisOutputs<T> {
             omega_ma_r_rad_s: z,
             relative_momentum_r_kg_m_s: z,
             relative_angular_momentum_r_kg_m2_s: z,
-            c_rm: Matrix3::identity(),
-            c_rm_buckens: Matrix3::identity(),
-            c_mi: Matrix3::identity(),
+            c_r_ma: Matrix3::identity(),
+            c_r_ma_buckens: Matrix3::identity(),
+            c_ma_i: Matrix3::identity(),
             euler_ma: Euler312::default(),
             euler_rates_ma: Euler312Rates::default(),
             position_cg_i_m: z,

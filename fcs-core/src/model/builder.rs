@@ -127,7 +127,7 @@ impl<T: Real, const NS: usize> RigidAircraft<T, NS> {
 
     /// Build from the deformed geometry and externally computed mass properties (e.g.
     /// `mean_axis::MeanAxisOutputs`: `mass_kg`, `cg_r_m`, `inertia_cg_ma_kg_m2`,
-    /// `inertia_cg_dot_ma_kg_m2_s`, `c_rm`ᵀ as `c_ma_r`). Strip and engine geometry are taken
+    /// `inertia_cg_dot_ma_kg_m2_s`, `c_r_ma`ᵀ as `c_ma_r`). Strip and engine geometry are taken
     /// relative to `mass.cg_r_m` and rotated with `c_ma_r` = C^{MA R}; only the aerodynamic part
     /// of `section` (chord, reference axis, coefficients) is used.
     #[allow(clippy::too_many_arguments)]
@@ -338,7 +338,7 @@ impl<T: Real, const NS: usize> RigidAircraft<T, NS> {
             section,
             &engines,
             &mass,
-            &mean_axis.c_rm.transpose(),
+            &mean_axis.c_r_ma.transpose(),
             air_density_kg_m3,
             gravity_m_s2,
         )
@@ -474,7 +474,7 @@ mod tests {
             cg_r_m: ac.cg_r_m,
             inertia_cg_ma_kg_m2: ac.inertia_cg_ma_kg_m2,
             inertia_cg_dot_ma_kg_m2_s: Matrix3::zeros(),
-            c_rm: Matrix3::identity(),
+            c_r_ma: Matrix3::identity(),
             ..Default::default()
         };
         let section = SectionProperties {

@@ -7,8 +7,9 @@ use nalgebra::{Matrix3, Vector3};
 
 /// Largest number of aerodynamic strips accepted by [`RigidAircraft::from_root_frame`].
 pub const MAX_STRIPS: usize = 64;
-/// Number of engines (paper §II: five, at s = 0, ±12.192, ±24.384 m on the seed vehicle).
-pub const ENGINE_COUNT: usize = 5;
+/// Number of engines (paper §II: five, at s = 0, ±12.192, ±24.384 m on the seed vehicle): the
+/// message contract's count.
+pub use hal::ENGINE_COUNT;
 
 /// Section aerodynamic coefficients of a strip (2-D, per radian), reference §1.3.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
