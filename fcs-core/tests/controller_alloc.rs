@@ -7,16 +7,29 @@ mod support;
 use fcs_core::vehicle::{self, FlightController};
 use hal::{MissionUpload, PathSpec, SensorFrame, TurnDirection};
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
 
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Only the test's own thread counts: the harness's threads may allocate meanwhile (a
+    /// loaded machine makes it report slow tests).
+    static COUNTED: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    if COUNTED.try_with(Cell::get).unwrap_or(false) {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+    }
+}
+
 // SAFETY: forwards to the system allocator unchanged; only counts calls.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
     }
@@ -25,7 +38,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         // SAFETY: same contract as the caller's.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -53,6 +66,7 @@ fn controller_steps_never_allocate() {
         let frames: Vec<SensorFrame> = (0..5000).map(frame).collect();
         // Parameter sets come from the host (which allocates); init and steps must not.
         let params = support::seed_params();
+        COUNTED.with(|c| c.set(true));
         let before = ALLOCATIONS.load(Ordering::SeqCst);
         let mut modes = [0usize; 4];
         if steps_f64 {
@@ -75,6 +89,7 @@ fn controller_steps_never_allocate() {
             }
         }
         let after = ALLOCATIONS.load(Ordering::SeqCst);
+        COUNTED.with(|c| c.set(false));
         assert_eq!(
             after - before,
             0,
