@@ -41,6 +41,7 @@ pub mod messages;
 pub mod params;
 pub mod sequence;
 pub mod serial;
+mod strain_wire;
 pub mod traits;
 #[cfg(feature = "host")]
 pub mod transport;

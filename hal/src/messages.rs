@@ -26,7 +26,7 @@ pub const MAX_STRAIN_STATIONS: usize = 48;
 pub const MAX_WAYPOINTS: usize = 16;
 /// Version of this message contract; bumped on any incompatible change and carried in every
 /// wire frame header.
-pub const CONTRACT_VERSION: u8 = 1;
+pub const CONTRACT_VERSION: u8 = 2;
 
 /// Validity bits of a [`SensorFrame`]: a set bit means the channel holds a fresh, self-tested
 /// sample.
@@ -60,7 +60,8 @@ pub mod validity {
     derive(ZeroCopySend),
     type_name("flexwing::StrainArray")
 )]
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+/// On the wire only the stations in use are sent (`crate::strain_wire`).
+#[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C)]
 pub struct StrainArray {
     /// Number of stations in use (`<= MAX_STRAIN_STATIONS`).
@@ -68,17 +69,13 @@ pub struct StrainArray {
     /// Bit `j` set: station `j` delivered a valid sample this frame.
     pub station_valid: u64,
     /// Signed arc length of each station from the root along the undeformed reference line (m).
-    #[serde(with = "crate::fixed_array")]
     pub arc_length_m: [f32; MAX_STRAIN_STATIONS],
     /// Elastic curvature in the local beam frame B: `[κ1 twist rate, κ2 flat bending, κ3 edgewise
     /// bending]` (1/m), i.e. the change from the undeformed curvature.
-    #[serde(with = "crate::fixed_array")]
     pub curvature_b_per_m: [[f32; 3]; MAX_STRAIN_STATIONS],
     /// Axial strain of the reference line γ11 (dimensionless); ~0 for this wing.
-    #[serde(with = "crate::fixed_array")]
     pub axial_strain: [f32; MAX_STRAIN_STATIONS],
     /// Section temperature at each station (K), for thermal compensation of the gratings.
-    #[serde(with = "crate::fixed_array")]
     pub temperature_k: [f32; MAX_STRAIN_STATIONS],
 }
 

@@ -390,3 +390,65 @@ fn the_largest_parameter_set_fits_a_frame_and_round_trips() {
     let got: Vec<_> = frame.iter().filter_map(|b| rx.push(*b)).collect();
     assert_eq!(got, vec![Ok(AnyMessage::VehicleParams(p))]);
 }
+
+/// A frame sends only the stations in use: a 24-station frame is about half a full one,
+/// entries past `station_count` arrive as zero, and lists that disagree with the count are
+/// refused.
+#[test]
+fn strain_arrays_send_the_stations_in_use_only() {
+    let frame_with = |count: usize| {
+        let mut f = SensorFrame::EMPTY;
+        f.strain.station_count = count as u32;
+        for j in 0..MAX_STRAIN_STATIONS {
+            f.strain.arc_length_m[j] = 1.5 + j as f32;
+            f.strain.curvature_b_per_m[j] = [1e-3, -2e-3, 3e-4];
+            f.strain.axial_strain[j] = 1e-6;
+            f.strain.temperature_k[j] = 250.0;
+        }
+        f
+    };
+    let full = encode_vec(&frame_with(MAX_STRAIN_STATIONS));
+    let half = encode_vec(&frame_with(24));
+    // 24 stations × (4 + 12 + 4 + 4) bytes fewer, give or take the varint prefixes.
+    let saved = full.len() - half.len();
+    assert!(
+        (24 * 24..=24 * 24 + 8).contains(&saved),
+        "{saved} bytes saved"
+    );
+
+    let mut rx = FrameReceiver::new();
+    let got: Vec<_> = half.iter().filter_map(|b| rx.push(*b)).collect();
+    let Ok(AnyMessage::SensorFrame(f)) = &got[0] else {
+        panic!("{got:?}")
+    };
+    let sent = frame_with(24);
+    assert_eq!(f.strain.arc_length_m[..24], sent.strain.arc_length_m[..24]);
+    assert_eq!(
+        f.strain.curvature_b_per_m[..24],
+        sent.strain.curvature_b_per_m[..24]
+    );
+    assert!(f.strain.arc_length_m[24..].iter().all(|x| *x == 0.0));
+    assert!(f.strain.temperature_k[24..].iter().all(|x| *x == 0.0));
+
+    // The strain array's own wire form with one arc length too few for its count.
+    #[derive(serde::Serialize)]
+    struct Short<'a>(u32, u64, &'a [f32], &'a [[f32; 3]], &'a [f32], &'a [f32]);
+    let mut buf = [0u8; 256];
+    let body = postcard::to_slice(
+        &Short(3, 7, &[0.0; 2], &[[0.0; 3]; 3], &[0.0; 3], &[0.0; 3]),
+        &mut buf,
+    )
+    .unwrap();
+    assert!(postcard::from_bytes::<StrainArray>(body).is_err());
+    let mut buf = [0u8; 256];
+    let good = postcard::to_slice(
+        &Short(3, 7, &[0.5; 3], &[[0.0; 3]; 3], &[0.0; 3], &[0.0; 3]),
+        &mut buf,
+    )
+    .unwrap();
+    let a = postcard::from_bytes::<StrainArray>(good).unwrap();
+    assert_eq!(
+        (a.station_count, a.station_valid, a.arc_length_m[2]),
+        (3, 7, 0.5)
+    );
+}

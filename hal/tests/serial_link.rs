@@ -120,7 +120,7 @@ fn wait_times_out_on_the_clock() {
 
 #[test]
 fn corrupted_frames_are_counted_and_good_ones_still_arrive() {
-    // Corrupt one byte in 500: most sensor frames (~900 bytes) are hit, commands rarely.
+    // Corrupt one byte in 500: most full sensor frames (48 stations, ~1.2 KB) are hit.
     let (ground_end, flight_end) = pair(500);
     let mut ground = SerialLink::new(ground_end, TickClock::default());
     let mut flight = SerialLink::new(flight_end, TickClock::default());
@@ -128,6 +128,7 @@ fn corrupted_frames_are_counted_and_good_ones_still_arrive() {
     for seq in 0..200u32 {
         let mut frame = SensorFrame::EMPTY;
         frame.seq = seq;
+        frame.strain.station_count = hal::MAX_STRAIN_STATIONS as u32;
         ground.send(&frame).unwrap();
         if let Some(f) = flight.try_recv_sensor_frame().unwrap() {
             received.push(f.seq);
