@@ -94,6 +94,9 @@ pub fn run(args: &Args) -> Result<(), String> {
             "residual_force_z_n": r.residual[1],
             "residual_pitch_moment_n_m": r.residual[2],
             "full_beam_residual": r.full_beam_residual,
+            "load_balance_force_per_weight": r.balance.force_per_weight,
+            "load_balance_moment_per_weight_chord": r.balance.moment_per_weight_chord,
+            "jacobian_condition": r.jacobian_condition,
             "root_node": r.root_node,
         });
         let mut v = v;
@@ -140,6 +143,10 @@ pub fn run(args: &Args) -> Result<(), String> {
         println!(
             "converged {} in {} iterations; out-of-balance Fy {:.2e} N, Fz {:.2e} N, M {:.2e} N m",
             r.converged, r.iterations, r.residual[0], r.residual[1], r.residual[2]
+        );
+        println!(
+            "independent load balance: force {:.1e} W, moment {:.1e} W c; Jacobian condition {:.1}",
+            r.balance.force_per_weight, r.balance.moment_per_weight_chord, r.jacobian_condition
         );
     }
     Ok(())

@@ -16,6 +16,15 @@
 //! The full trimmed state is the mirror image of the half solution, with the element forces
 //! recomputed on the full beam (a few Newton iterations, which also checks the equilibrium of the
 //! whole aircraft). It is returned in the flying frame: root at the origin, level heading +Y.
+//!
+//! A small residual is not taken on trust. The trim is refused (an error naming the reason)
+//! when the beam statics cannot resolve the loads to the tolerance at all (stiffness / L² so
+//! large against the weight that the loads round away, [`TrimError::LoadResolution`]), when
+//! the scaled outer Jacobian loses its conditioning (an unknown without resolvable effect,
+//! [`TrimError::IllConditioned`]), and when the returned state fails an independent load
+//! balance: the sum of every aerodynamic, thrust and gravity load on the whole mirrored
+//! aircraft, computed from the shape alone and not from the solver's clamp reaction
+//! ([`load_balance`], [`TrimError::Unbalanced`]).
 
 use crate::aero::AirData;
 use crate::beam::model::{BeamModel, Boundary, LumpedMass, PointLoad, Segment};
@@ -66,6 +75,10 @@ pub struct TrimSettings {
     /// Largest |α| accepted (rad): strip theory with a linear lift slope is meaningless
     /// beyond it, so a trim there is reported as a failure (e.g. a speed far too low).
     pub alpha_limit_rad: f64,
+    /// Tolerance of the independent load balance of the returned state
+    /// ([`total_external_load`] on the whole mirrored aircraft): net force / weight and net
+    /// moment about the root / (weight × chord), Euclidean norms.
+    pub balance_tolerance: f64,
 }
 
 impl Default for TrimSettings {
@@ -76,6 +89,7 @@ impl Default for TrimSettings {
             tolerance: 1e-9,
             max_iterations: 40,
             alpha_limit_rad: 20f64.to_radians(),
+            balance_tolerance: 1e-6,
         }
     }
 }
@@ -113,7 +127,43 @@ pub struct TrimResult {
     /// Scaled residual of the full-beam equilibrium at the mirrored shape (dimensionless, as
     /// the beam statics).
     pub full_beam_residual: f64,
+    /// Independent load balance of the returned state (checked against
+    /// [`TrimSettings::balance_tolerance`]).
+    pub balance: LoadBalance,
+    /// Largest condition number of the scaled outer Jacobian over the iterations (1 when no
+    /// iteration was needed; checked against [`MAX_JACOBIAN_CONDITION`]).
+    pub jacobian_condition: f64,
 }
+
+/// Net external load on the whole aircraft at a trimmed state, summed independently of the
+/// solver's clamp reaction ([`total_external_load`]: strips, pods, thrust, gravity).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoadBalance {
+    /// Net force, inertial (N).
+    pub force_i_n: Vector3<f64>,
+    /// Net moment about the root node, inertial (N m).
+    pub moment_i_n_m: Vector3<f64>,
+    /// |force| / weight.
+    pub force_per_weight: f64,
+    /// |moment| / (weight × root chord).
+    pub moment_per_weight_chord: f64,
+}
+
+impl LoadBalance {
+    /// The larger of the two relative imbalances.
+    pub fn relative(&self) -> f64 {
+        self.force_per_weight.max(self.moment_per_weight_chord)
+    }
+}
+
+/// Largest condition number accepted for the outer Newton's 3×3 Jacobian, rows scaled by
+/// (W, W, W c) and columns by (1 rad, 1 rad, W / engines): a healthy trim has 20–30 (lift,
+/// pitch and drag respond to α, δ and T at order one); beyond this bound a direction of the
+/// unknowns has no resolvable effect on the out-of-balance loads and the Newton step is noise.
+pub const MAX_JACOBIAN_CONDITION: f64 = 1e6;
+
+/// Unknowns of the trim, in the order of the Newton vector.
+const UNKNOWNS: [&str; 3] = ["root pitch", "flap", "thrust"];
 
 /// Failure of the trim.
 #[derive(Debug, Clone, PartialEq)]
@@ -126,6 +176,38 @@ pub enum TrimError {
     AlphaOutOfRange {
         /// α found (rad).
         alpha_rad: f64,
+    },
+    /// The beam statics cannot resolve the aircraft's loads to the trim tolerance: the stiffness
+    /// is so large against the weight that the static residual (scaled by stiffness / L²) rounds
+    /// the loads away.
+    LoadResolution {
+        /// Smallest relative out-of-balance load the statics resolve (force / W or moment /
+        /// (W c), the larger).
+        resolution: f64,
+        /// The trim tolerance it exceeds.
+        tolerance: f64,
+        /// Reference force of the beam residual, stiffness / L² (N).
+        force_ref_n: f64,
+        /// Weight (N).
+        weight_n: f64,
+    },
+    /// The outer Jacobian lost its conditioning: some combination of the unknowns has no
+    /// resolvable effect on the out-of-balance loads.
+    IllConditioned {
+        /// Condition number of the scaled Jacobian (infinite if singular).
+        condition: f64,
+        /// The unknown with the largest share of the insensitive direction.
+        insensitive: &'static str,
+        /// Iteration at which it was found.
+        iteration: usize,
+    },
+    /// The solver's residual met the tolerance but the independent sum of the external loads on
+    /// the whole aircraft does not balance: the residual was not a faithful measure.
+    Unbalanced {
+        /// The independent balance.
+        balance: LoadBalance,
+        /// [`TrimSettings::balance_tolerance`].
+        tolerance: f64,
     },
     /// The outer Newton did not converge.
     NoConvergence {
@@ -146,6 +228,34 @@ impl fmt::Display for TrimError {
                 "trim needs an angle of attack of {:.2} deg, beyond the attached-flow limit \
                  (speed too low or too high for the weight?)",
                 alpha_rad.to_degrees()
+            ),
+            TrimError::LoadResolution {
+                resolution,
+                tolerance,
+                force_ref_n,
+                weight_n,
+            } => write!(
+                f,
+                "trim did not converge: the structure is too stiff for its loads; the beam \
+                 statics resolve out-of-balance loads only to {resolution:.1e} of the weight \
+                 (stiffness / L^2 = {force_ref_n:.3e} N against a weight of {weight_n:.1} N), \
+                 above the trim tolerance {tolerance:.1e}"
+            ),
+            TrimError::IllConditioned {
+                condition,
+                insensitive,
+                iteration,
+            } => write!(
+                f,
+                "trim did not converge: the out-of-balance loads do not resolve the {insensitive} \
+                 (scaled Jacobian condition number {condition:.1e} > {MAX_JACOBIAN_CONDITION:.0e} \
+                 at iteration {iteration})"
+            ),
+            TrimError::Unbalanced { balance, tolerance } => write!(
+                f,
+                "trim did not converge: the independent load balance fails, net force \
+                 {:.2e} of the weight, net moment {:.2e} of weight x chord (tolerance {tolerance:.0e})",
+                balance.force_per_weight, balance.moment_per_weight_chord
             ),
             TrimError::NoConvergence {
                 iterations,
@@ -337,6 +447,30 @@ pub fn clamp_imbalance(
     (o.force_a + fg + fl, o.moment_a + mg + ml)
 }
 
+/// Scaled residual tolerance of the trim's beam statics: 1e-7 N, but not below 3e-14 (the
+/// rounding floor of residuals scaled by stiffness / L²) nor above 1e-10.
+fn static_tolerance(model: &BeamModel) -> f64 {
+    (1e-7 / model.force_ref_n).clamp(3e-14, 1e-10)
+}
+
+/// Condition number of the scaled trim Jacobian and the unknown with the largest share of its
+/// least sensitive direction (right singular vector of the smallest singular value).
+fn jacobian_condition(jac_scaled: &Matrix3<f64>) -> (f64, &'static str) {
+    let svd = jac_scaled.svd(false, true);
+    let sv = svd.singular_values;
+    let (imin, smin) = sv.argmin();
+    let cond = if smin > 0.0 && sv.max().is_finite() {
+        sv.max() / smin
+    } else {
+        f64::INFINITY
+    };
+    let weakest = svd
+        .v_t
+        .and_then(|vt| (0..3).max_by(|&a, &b| vt[(imin, a)].abs().total_cmp(&vt[(imin, b)].abs())))
+        .unwrap_or(0);
+    (cond, UNKNOWNS[weakest])
+}
+
 /// Static shape of the half beam at load factor 1: Newton from `state` (warm start), else load
 /// continuation from the undeformed shape (aero, thrust and gravity scaled together).
 fn solve_half(
@@ -347,7 +481,7 @@ fn solve_half(
     state: &mut BeamState,
     ws: &mut NewtonWorkspace,
 ) -> Result<(), TrimError> {
-    let tol = (1e-7 / half.force_ref_n).clamp(3e-14, 1e-10);
+    let tol = static_tolerance(half);
     let settings = StaticSettings {
         load_steps: 4,
         max_iterations: 25,
@@ -480,8 +614,26 @@ pub fn trim(aircraft: &AircraftModel, settings: &TrimSettings) -> Result<TrimRes
         q * area * sec.cd0 / engines,
     ];
     let scale = [weight, weight, weight * chord];
+    // Unit of each unknown in the scaled Jacobian: radians for θ and δ, the thrust per engine
+    // that would carry the weight for T.
+    let unit = [1.0, 1.0, weight / engines];
 
     let mut half = half_beam(full, nc, &pitch_frame(x[0]));
+    // The statics resolve forces to tol·F_ref and moments to tol·F_ref·L: if that exceeds the
+    // trim tolerance on the whole aircraft's loads, the outer residual is rounding noise.
+    let force_res_n = static_tolerance(&half) * half.force_ref_n;
+    let resolution = f64::max(
+        force_res_n / weight,
+        force_res_n * half.length_ref_m / (weight * chord),
+    );
+    if !(resolution <= settings.tolerance) {
+        return Err(TrimError::LoadResolution {
+            resolution,
+            tolerance: settings.tolerance,
+            force_ref_n: half.force_ref_n,
+            weight_n: weight,
+        });
+    }
     let mut ws = NewtonWorkspace::new(&half);
     let mut shape = BeamState::undeformed(&half);
 
@@ -515,6 +667,7 @@ pub fn trim(aircraft: &AircraftModel, settings: &TrimSettings) -> Result<TrimRes
 
     let mut r = eval(&x, &mut shape, &mut half)?;
     let mut iterations = 0;
+    let mut jacobian_condition_max: f64 = 1.0;
     let steps = [1e-5, 1e-5, 1e-3 * x[2].max(1.0)];
     while norm(&r) > settings.tolerance && iterations < settings.max_iterations {
         iterations += 1;
@@ -527,6 +680,16 @@ pub fn trim(aircraft: &AircraftModel, settings: &TrimSettings) -> Result<TrimRes
             for i in 0..3 {
                 jac[(i, j)] = (rp[i] - r[i]) / steps[j];
             }
+        }
+        let jac_scaled = Matrix3::from_fn(|i, j| jac[(i, j)] * unit[j] / scale[i]);
+        let (condition, insensitive) = jacobian_condition(&jac_scaled);
+        jacobian_condition_max = jacobian_condition_max.max(condition);
+        if !(condition <= MAX_JACOBIAN_CONDITION) {
+            return Err(TrimError::IllConditioned {
+                condition,
+                insensitive,
+                iteration: iterations,
+            });
         }
         let rv = Vector3::new(r[0], r[1], r[2]);
         let Some(dx) = jac.lu().solve(&(-rv)) else {
@@ -579,7 +742,7 @@ pub fn trim(aircraft: &AircraftModel, settings: &TrimSettings) -> Result<TrimRes
     let fs = StaticSettings {
         load_steps: 1,
         max_iterations: 25,
-        tolerance: (1e-7 / fm.force_ref_n).clamp(3e-14, 1e-10),
+        tolerance: static_tolerance(&fm),
     };
     // Polish the element forces by Newton on the full beam only if the mirror is already an
     // equilibrium of it to 1e-6 (a symmetric vehicle: the shipped ones, whose kink-node pods hang
@@ -612,6 +775,13 @@ pub fn trim(aircraft: &AircraftModel, settings: &TrimSettings) -> Result<TrimRes
         state.r_i_m[n] = rot * (state.r_i_m[n] - r0);
     }
     state.c_bi[nc] = pitch_frame(x[0]);
+    let balance = load_balance(&ac, &state, &inputs, nc, weight);
+    if !(balance.relative() <= settings.balance_tolerance) {
+        return Err(TrimError::Unbalanced {
+            balance,
+            tolerance: settings.balance_tolerance,
+        });
+    }
     let nn = state.r_i_m.len();
     let tip = state.r_i_m[nn - 1].z - state.r_i_m[nc].z;
     Ok(TrimResult {
@@ -628,7 +798,46 @@ pub fn trim(aircraft: &AircraftModel, settings: &TrimSettings) -> Result<TrimRes
         weight_n: weight,
         inputs,
         full_beam_residual,
+        balance,
+        jacobian_condition: jacobian_condition_max,
     })
+}
+
+/// Independent load balance of a trimmed state of `aircraft` (its wind set to the trim's
+/// `(0, −V, 0)`): [`total_external_load`] about the root node `root_node`, relative to
+/// `weight_n` and `weight_n` × the first segment's chord.
+pub fn load_balance(
+    aircraft: &AircraftModel,
+    state: &BeamState,
+    inputs: &ControlInputs,
+    root_node: usize,
+    weight_n: f64,
+) -> LoadBalance {
+    let chord = aircraft.beam.segments[0].chord_m;
+    let (f, m) = total_external_load(aircraft, state, inputs, &state.r_i_m[root_node]);
+    LoadBalance {
+        force_i_n: f,
+        moment_i_n_m: m,
+        force_per_weight: f.norm() / weight_n,
+        moment_per_weight_chord: m.norm() / (weight_n * chord),
+    }
+}
+
+/// [`load_balance`] of a trim result: `aircraft` as passed to [`trim`] (the trim wind is set
+/// here; the stiffness does not enter the external loads).
+pub fn result_balance(aircraft: &AircraftModel, result: &TrimResult) -> LoadBalance {
+    let mut a = aircraft.clone();
+    a.wing.air = AirData {
+        wind_i_m_s: Vector3::new(0.0, -result.speed_m_s, 0.0),
+        ..*aircraft.air()
+    };
+    load_balance(
+        &a,
+        &result.state,
+        &result.inputs,
+        result.root_node,
+        result.weight_n,
+    )
 }
 
 /// The free-flight initial state from a trim: the trimmed shape with the uniform velocity
