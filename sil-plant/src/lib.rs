@@ -7,6 +7,7 @@
 pub mod actuators;
 pub mod aero;
 pub mod beam;
+pub mod bounds;
 pub mod flight;
 pub mod onboard_params;
 pub mod sensors;

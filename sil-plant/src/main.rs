@@ -188,7 +188,7 @@ fn simulate(file: &std::path::Path, csv: Option<PathBuf>, json: bool) -> Result<
         ..Default::default()
     };
     let mut integ = Integrator::new(&model, settings);
-    let steps = (sim.duration_s / sim.time_step_s).round() as usize;
+    let steps = sim.steps().unwrap_or(0);
     let mut out: Box<dyn Write> = match (&csv, json) {
         (Some(p), _) => Box::new(std::io::BufWriter::new(
             std::fs::File::create(p).map_err(|e| format!("{}: {e}", p.display()))?,

@@ -7,10 +7,33 @@
 //!   cannot continue past it, so it is the one error that stops collection);
 //! - non-physical values are checked after deserialization by the file type's [`Validate`]
 //!   implementation, which records every violation in a [`Validator`].
+//!
+//! The reports are bounded whatever the input: files above [`MAX_FILE_BYTES`] are refused before
+//! they are read, at most [`MAX_LISTED_UNKNOWN_KEYS`] unknown keys are listed (then a count of the
+//! rest), at most [`MAX_LISTED_ERRORS`] errors are printed, and each key path and message is cut
+//! at [`MAX_MESSAGE_CHARS`] characters.
 
+use crate::bounds::{Count, Range};
 use serde::de::DeserializeOwned;
 use std::fmt;
 use std::path::Path;
+
+/// Largest input file read (bytes): the shipped files are below 10 kB.
+pub const MAX_FILE_BYTES: u64 = 4 << 20;
+/// Unknown keys listed one by one; the rest are counted in one further entry.
+pub const MAX_LISTED_UNKNOWN_KEYS: usize = 20;
+/// Errors printed by [`FileErrors`]' `Display`; the rest are counted in one line.
+pub const MAX_LISTED_ERRORS: usize = 100;
+/// Characters kept of a key path or message (a longer one ends in `…`).
+pub const MAX_MESSAGE_CHARS: usize = 300;
+
+/// `s` cut to at most `max` characters, ending in `…` when cut.
+pub fn clip(s: &str, max: usize) -> String {
+    match s.char_indices().nth(max) {
+        None => s.to_string(),
+        Some((i, _)) => format!("{}…", &s[..i]),
+    }
+}
 
 /// One problem in an input file.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -40,12 +63,15 @@ impl fmt::Display for FileErrors {
             n,
             if n == 1 { "" } else { "s" }
         )?;
-        for e in &self.errors {
+        for e in self.errors.iter().take(MAX_LISTED_ERRORS) {
             if e.path.is_empty() {
                 writeln!(f, "  {}", e.message)?;
             } else {
                 writeln!(f, "  {}: {}", e.path, e.message)?;
             }
+        }
+        if n > MAX_LISTED_ERRORS {
+            writeln!(f, "  ... and {} more errors", n - MAX_LISTED_ERRORS)?;
         }
         Ok(())
     }
@@ -65,11 +91,11 @@ impl Validator {
         Self::default()
     }
 
-    /// Record an error at `path`.
+    /// Record an error at `path` (path and message cut at [`MAX_MESSAGE_CHARS`]).
     pub fn error(&mut self, path: impl Into<String>, message: impl Into<String>) {
         self.errors.push(FieldError {
-            path: path.into(),
-            message: message.into(),
+            path: clip(&path.into(), MAX_MESSAGE_CHARS),
+            message: clip(&message.into(), MAX_MESSAGE_CHARS),
         });
     }
 
@@ -100,6 +126,46 @@ impl Validator {
     pub fn in_range(&mut self, path: &str, value: f64, lo: f64, hi: f64) {
         if self.finite(path, value) && !(lo..=hi).contains(&value) {
             self.error(path, format!("must be in [{lo}, {hi}], got {value}"));
+        }
+    }
+
+    /// `value` must be finite and within the practical `range` ([`crate::bounds`]). Returns
+    /// whether it is.
+    pub fn within(&mut self, path: &str, value: f64, range: &Range) -> bool {
+        match range.check(value) {
+            Ok(_) => true,
+            Err(e) => {
+                self.error(path, e.to_string());
+                false
+            }
+        }
+    }
+
+    /// The count `n` must be within `range`. Returns whether it is.
+    pub fn count(&mut self, path: &str, n: usize, range: &Count) -> bool {
+        match range.check(n) {
+            Ok(_) => true,
+            Err(e) => {
+                self.error(path, e.to_string());
+                false
+            }
+        }
+    }
+
+    /// A list of `len` entries must have a length within `range`. Returns whether it has.
+    pub fn entries(&mut self, path: &str, len: usize, range: &Count) -> bool {
+        let ok = range.contains(len);
+        if !ok {
+            self.error(path, format!("must have {range} entries, got {len}"));
+        }
+        ok
+    }
+
+    /// Free text of at most `max_chars` characters.
+    pub fn text(&mut self, path: &str, value: &str, max_chars: usize) {
+        let n = value.chars().count();
+        if n > max_chars {
+            self.error(path, format!("at most {max_chars} characters, got {n}"));
         }
     }
 
@@ -170,11 +236,21 @@ pub fn parse_str<T: DeserializeOwned + Validate>(text: &str, file: &str) -> Resu
         };
         fail(vec![FieldError {
             path: String::new(),
-            message,
+            message: clip(&message, MAX_MESSAGE_CHARS),
         }])
     })?;
+    if text.len() as u64 > MAX_FILE_BYTES {
+        return Err(too_large(file, text.len() as u64));
+    }
     let mut unknown = Vec::new();
-    let mut record = |path: serde_ignored::Path<'_>| unknown.push(ignored_path(&path));
+    let mut unlisted = 0usize;
+    let mut record = |path: serde_ignored::Path<'_>| {
+        if unknown.len() < MAX_LISTED_UNKNOWN_KEYS {
+            unknown.push(clip(&ignored_path(&path), MAX_MESSAGE_CHARS));
+        } else {
+            unlisted += 1;
+        }
+    };
     let ignored = serde_ignored::Deserializer::new(de, &mut record);
     let parsed: Result<T, _> = serde_path_to_error::deserialize(ignored);
     let mut errors: Vec<FieldError> = unknown
@@ -184,6 +260,12 @@ pub fn parse_str<T: DeserializeOwned + Validate>(text: &str, file: &str) -> Resu
             message: "unknown key".to_string(),
         })
         .collect();
+    if unlisted > 0 {
+        errors.push(FieldError {
+            path: String::new(),
+            message: format!("... and {unlisted} more unknown keys"),
+        });
+    }
     match parsed {
         Err(e) => {
             let path = e.path().to_string();
@@ -193,8 +275,12 @@ pub fn parse_str<T: DeserializeOwned + Validate>(text: &str, file: &str) -> Resu
                 None => inner.message().to_string(),
             };
             errors.push(FieldError {
-                path: if path == "." { String::new() } else { path },
-                message,
+                path: if path == "." {
+                    String::new()
+                } else {
+                    clip(&path, MAX_MESSAGE_CHARS)
+                },
+                message: clip(&message, MAX_MESSAGE_CHARS),
             });
             Err(fail(errors))
         }
@@ -211,16 +297,53 @@ pub fn parse_str<T: DeserializeOwned + Validate>(text: &str, file: &str) -> Resu
     }
 }
 
-/// Read and parse a file with [`parse_str`].
-pub fn parse_file<T: DeserializeOwned + Validate>(path: &Path) -> Result<T, FileErrors> {
-    let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| FileErrors {
-        file: name.clone(),
+fn too_large(file: &str, bytes: u64) -> FileErrors {
+    FileErrors {
+        file: file.to_string(),
         errors: vec![FieldError {
             path: String::new(),
-            message: format!("cannot read: {e}"),
+            message: format!(
+                "{bytes} bytes, larger than the {MAX_FILE_BYTES} bytes an input file may have"
+            ),
         }],
-    })?;
+    }
+}
+
+/// Read at most [`MAX_FILE_BYTES`] of a file as UTF-8 text; `file` names it in the errors.
+pub fn read_text(path: &Path, file: &str) -> Result<String, FileErrors> {
+    use std::io::Read;
+    let fail = |message: String| FileErrors {
+        file: file.to_string(),
+        errors: vec![FieldError {
+            path: String::new(),
+            message,
+        }],
+    };
+    let f = std::fs::File::open(path).map_err(|e| fail(format!("cannot read: {e}")))?;
+    let meta = f
+        .metadata()
+        .map_err(|e| fail(format!("cannot read: {e}")))?;
+    if meta.is_dir() {
+        return Err(fail("cannot read: is a directory".to_string()));
+    }
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(too_large(file, meta.len()));
+    }
+    // The size may change under us: read one byte past the limit to notice.
+    let mut bytes = Vec::new();
+    f.take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| fail(format!("cannot read: {e}")))?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(too_large(file, bytes.len() as u64));
+    }
+    String::from_utf8(bytes).map_err(|e| fail(format!("cannot read: not UTF-8 text ({e})")))
+}
+
+/// Read (at most [`MAX_FILE_BYTES`]) and parse a file with [`parse_str`].
+pub fn parse_file<T: DeserializeOwned + Validate>(path: &Path) -> Result<T, FileErrors> {
+    let name = path.display().to_string();
+    let text = read_text(path, &name)?;
     parse_str(&text, &name)
 }
 

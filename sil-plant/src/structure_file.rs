@@ -9,6 +9,7 @@
 use crate::beam::model::{BeamModel, Boundary, LumpedMass, PointLoad, Section, Segment};
 use crate::beam::so3;
 use crate::beam::statics::StaticSettings;
+use crate::bounds::{self, Range};
 use crate::strict_toml::{self, FieldError, FileErrors, Validate, Validator};
 use nalgebra::{Matrix3, Vector3};
 use serde::Deserialize;
@@ -230,6 +231,16 @@ pub struct SimulateFile {
     pub point_loads_active: bool,
 }
 
+impl SimulateFile {
+    /// Time steps of the run, `duration_s / time_step_s` rounded; `None` unless both are finite
+    /// and positive (a count beyond `usize` saturates).
+    pub fn steps(&self) -> Option<usize> {
+        let ok = |x: f64| x.is_finite() && x > 0.0;
+        (ok(self.duration_s) && ok(self.time_step_s))
+            .then(|| (self.duration_s / self.time_step_s).round() as usize)
+    }
+}
+
 fn one_usize() -> usize {
     1
 }
@@ -278,10 +289,11 @@ fn kink_angle(v: &mut Validator, path: &str, x: f64) {
     }
 }
 
-/// Records an error unless `x` is at least 1 (counts).
-fn at_least_one(v: &mut Validator, path: &str, x: usize) {
-    if x == 0 {
-        v.error(path, "must be at least 1");
+/// Records an error unless `x` is > 0 and within the practical `range` (stiffnesses).
+fn positive_within(v: &mut Validator, path: &str, x: f64, range: &Range) {
+    v.positive(path, x);
+    if x.is_finite() && x > 0.0 {
+        v.within(path, x, range);
     }
 }
 
@@ -309,8 +321,51 @@ impl StructureFile {
         strict_toml::parse_file(path)
     }
 
+    /// Elements of the whole beam (saturating: a file may ask for any number).
+    pub fn element_count(&self) -> usize {
+        self.segments
+            .iter()
+            .fold(0usize, |n, s| n.saturating_add(s.elements))
+    }
+
+    /// The count checks that must pass before the model is built (its size follows them).
+    fn check_sizes(&self, v: &mut Validator) {
+        if self.sections.len() > bounds::SECTIONS.max {
+            v.entries("sections", self.sections.len(), &bounds::SECTIONS);
+        }
+        if self.segments.len() > bounds::SEGMENTS.max {
+            v.entries("segments", self.segments.len(), &bounds::SEGMENTS);
+        }
+        let mut each_ok = true;
+        for (i, s) in self.segments.iter().enumerate() {
+            each_ok &= v.count(
+                &format!("segments[{i}].elements"),
+                s.elements,
+                &bounds::ELEMENTS,
+            );
+        }
+        let total = self.element_count();
+        if each_ok && total > bounds::ELEMENTS.max {
+            v.error(
+                "segments",
+                format!(
+                    "{total} elements in all; a beam may have {} (practical range)",
+                    bounds::ELEMENTS
+                ),
+            );
+        }
+        v.entries(
+            "lumped_masses",
+            self.lumped_masses.len(),
+            &bounds::LUMPED_MASSES,
+        );
+        v.entries("point_loads", self.point_loads.len(), &bounds::POINT_LOADS);
+    }
+
     /// Value checks that need no discretisation.
     fn check_values(&self, v: &mut Validator) {
+        self.check_sizes(v);
+        v.text("title", &self.title, bounds::TITLE_CHARS_MAX);
         if !["clamped-free", "free-free"].contains(&self.boundary.kind.as_str()) {
             v.error(
                 "boundary.type",
@@ -343,6 +398,7 @@ impl StructureFile {
         }
         for (i, s) in self.sections.iter().enumerate() {
             let p = |k: &str| format!("sections[{i}].{k}");
+            v.text(&p("name"), &s.name, bounds::NAME_CHARS_MAX);
             if self.sections[..i].iter().any(|o| o.name == s.name) {
                 v.error(p("name"), format!("duplicate section name \"{}\"", s.name));
             }
@@ -351,22 +407,23 @@ impl StructureFile {
                 v.non_negative(&format!("{}[{j}]", p("inertia_per_length_kg_m")), *x);
             }
             v.finite_all(&p("cg_offset_b_m"), &s.cg_offset_b_m);
-            v.positive(&p("torsional_stiffness_n_m2"), s.torsional_stiffness_n_m2);
-            v.positive(
-                &p("flat_bending_stiffness_n_m2"),
-                s.flat_bending_stiffness_n_m2,
-            );
-            v.positive(
-                &p("edgewise_bending_stiffness_n_m2"),
-                s.edgewise_bending_stiffness_n_m2,
-            );
+            for (k, x) in [
+                ("torsional_stiffness_n_m2", s.torsional_stiffness_n_m2),
+                ("flat_bending_stiffness_n_m2", s.flat_bending_stiffness_n_m2),
+                (
+                    "edgewise_bending_stiffness_n_m2",
+                    s.edgewise_bending_stiffness_n_m2,
+                ),
+            ] {
+                positive_within(v, &p(k), x, &bounds::STIFFNESS_N_M2);
+            }
             for (k, x) in [
                 ("axial_stiffness_n", s.axial_stiffness_n),
                 ("shear_stiffness_2_n", s.shear_stiffness_2_n),
                 ("shear_stiffness_3_n", s.shear_stiffness_3_n),
             ] {
                 if let Some(x) = x {
-                    v.positive(&p(k), x);
+                    positive_within(v, &p(k), x, &bounds::AXIAL_SHEAR_STIFFNESS_N);
                 }
             }
             v.non_negative(
@@ -380,7 +437,6 @@ impl StructureFile {
         for (i, s) in self.segments.iter().enumerate() {
             let p = |k: &str| format!("segments[{i}].{k}");
             v.positive(&p("length_m"), s.length_m);
-            at_least_one(v, &p("elements"), s.elements);
             if !self.sections.iter().any(|x| x.name == s.section) {
                 v.error(p("section"), format!("no section named \"{}\"", s.section));
             }
@@ -441,8 +497,16 @@ impl StructureFile {
             v.finite_all(&p("force_b_n"), &l.force_b_n);
             v.finite_all(&p("moment_b_n_m"), &l.moment_b_n_m);
         }
-        at_least_one(v, "static.load_steps", self.statics.load_steps);
-        at_least_one(v, "static.max_iterations", self.statics.max_iterations);
+        v.count(
+            "static.load_steps",
+            self.statics.load_steps,
+            &bounds::STATIC_ITERATIONS,
+        );
+        v.count(
+            "static.max_iterations",
+            self.statics.max_iterations,
+            &bounds::STATIC_ITERATIONS,
+        );
         v.positive("static.tolerance", self.statics.tolerance);
         if !["undeformed", "static"].contains(&self.modes.about.as_str()) {
             v.error(
@@ -453,11 +517,27 @@ impl StructureFile {
                 ),
             );
         }
-        at_least_one(v, "modes.count", self.modes.count);
+        v.count("modes.count", self.modes.count, &bounds::MODE_COUNT);
         if let Some(s) = &self.simulate {
             v.positive("simulate.duration_s", s.duration_s);
             v.positive("simulate.time_step_s", s.time_step_s);
-            at_least_one(v, "simulate.output_every", s.output_every);
+            if let Some(steps) = s.steps()
+                && !bounds::SIMULATE_STEPS.contains(steps)
+            {
+                v.error(
+                    "simulate.duration_s",
+                    format!(
+                        "duration_s / time_step_s gives {steps} time steps; a simulation may \
+                         have {}",
+                        bounds::SIMULATE_STEPS
+                    ),
+                );
+            }
+            v.count(
+                "simulate.output_every",
+                s.output_every,
+                &bounds::OUTPUT_EVERY,
+            );
             if !["undeformed", "static"].contains(&s.start_from.as_str()) {
                 v.error(
                     "simulate.start_from",
@@ -475,10 +555,18 @@ impl StructureFile {
         }
     }
 
-    /// Builds the beam model (assumes the file passed validation; node placement is checked here).
-    /// Errors name the key path; the file name in them is `"structure file"`.
+    /// Builds the beam model (assumes the file passed validation; node placement is checked here,
+    /// and the element counts again before anything is allocated). Errors name the key path;
+    /// the file name in them is `"structure file"`.
     pub fn to_model(&self) -> Result<BeamModel, FileErrors> {
         let mut v = Validator::new();
+        self.check_sizes(&mut v);
+        if !v.errors().is_empty() {
+            return Err(FileErrors {
+                file: MODEL_SOURCE.to_string(),
+                errors: v.into_errors(),
+            });
+        }
         let model = self.build_model(&mut v);
         let errors: Vec<FieldError> = v.into_errors();
         if errors.is_empty() {

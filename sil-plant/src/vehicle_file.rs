@@ -14,6 +14,7 @@ use crate::actuators::ActuatorsConfig;
 use crate::aero::pod::{POD_DROP_M, POD_LENGTH_M};
 use crate::beam::model::{BeamModel, LumpedMass};
 use crate::beam::so3;
+use crate::bounds;
 use crate::sensors::config::SensorsConfig;
 use crate::strict_toml::{self, FieldError, FileErrors, Validate, Validator};
 use crate::structure_file::StructureFile;
@@ -350,7 +351,13 @@ impl VehicleFile {
                 ),
             );
         }
-        v.positive("air_density_kg_m3", self.air_density_kg_m3);
+        v.text("title", &self.title, bounds::TITLE_CHARS_MAX);
+        v.within(
+            "air_density_kg_m3",
+            self.air_density_kg_m3,
+            &bounds::AIR_DENSITY_KG_M3,
+        );
+        v.entries("pods", self.pods.len(), &bounds::PODS);
         let half = 0.5 * self.span_m();
         let half_ok = half.is_finite() && half > 0.0;
         let on_span = |v: &mut Validator, path: &str, s: f64| {
@@ -418,7 +425,7 @@ impl VehicleFile {
         if v.finite("payload.s_m", self.payload.s_m) && self.payload.s_m != 0.0 {
             v.error("payload.s_m", "the payload sits at the centre, s = 0");
         }
-        v.non_negative("payload.mass_kg", self.payload.mass_kg);
+        v.within("payload.mass_kg", self.payload.mass_kg, &bounds::PAYLOAD_KG);
         v.non_negative("payload.hang_m", self.payload.hang_m);
         if let Some(s) = &self.sensors {
             s.validate_at("sensors", v);
@@ -475,6 +482,11 @@ impl VehicleFile {
 /// each airfoil names an existing, not yet covered section and has physical coefficients; every
 /// section has an airfoil. Errors under `airfoils[i].…`.
 pub fn check_airfoils(structure: &StructureFile, airfoils: &[AirfoilFile], v: &mut Validator) {
+    // One per section at most, so bounded by the sections' count.
+    if airfoils.len() > bounds::SECTIONS.max {
+        v.entries("airfoils", airfoils.len(), &bounds::SECTIONS);
+        return;
+    }
     for (i, a) in airfoils.iter().enumerate() {
         let p = |k: &str| format!("airfoils[{i}].{k}");
         if !structure.sections.iter().any(|s| s.name == a.section) {

@@ -94,3 +94,30 @@ fn deformed_structure_reports_the_frozen_aircraft() {
         assert!(d["released_acceleration_i_m_s2"][k].as_f64().unwrap().abs() < 1e-6);
     }
 }
+
+#[test]
+fn a_vehicle_stiffer_than_the_practical_range_is_refused_not_trimmed() {
+    let text = std::fs::read_to_string(vehicle("flying-wing.toml")).unwrap();
+    let stiff = text
+        .replace("= 8.265e5", "= 1e22")
+        .replace("= 1.0331e6", "= 1e22")
+        .replace("= 1.2398e7", "= 1e22");
+    let p = std::env::temp_dir().join(format!("sil-plant-stiff-{}.toml", std::process::id()));
+    std::fs::write(&p, stiff).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_sil-plant"))
+        .arg("trim")
+        .arg(&p)
+        .output()
+        .unwrap();
+    std::fs::remove_file(&p).unwrap();
+    let msg = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    assert!(
+        msg.contains("structure.sections[0].torsional_stiffness_n_m2: must be in [1e-6, 1e12]"),
+        "{msg}"
+    );
+}

@@ -63,6 +63,7 @@ impl Validate for WingFile {
             };
             v.error(path, e.message);
         }
+        v.text("title", &self.title, crate::bounds::TITLE_CHARS_MAX);
         if self.structure.boundary.kind != "clamped-free" {
             v.error(
                 "structure.boundary.type",

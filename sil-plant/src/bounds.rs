@@ -1,0 +1,228 @@
+//! Practical ranges of the plant's inputs, one home for each: the counts, magnitudes and string
+//! lengths that structure, vehicle and wing files and the `sil-plant` command line accept.
+//!
+//! File validation ([`crate::strict_toml::Validator::within`],
+//! [`crate::strict_toml::Validator::count`]) and the command line's argument parsers read the same
+//! constants, so a value accepted in one place is accepted in the other. Each bound is checked
+//! before anything is allocated or computed from the value. The ranges are listed with their
+//! reasons in docs/structure-files.md, docs/vehicle-files.md and docs/reliability.md.
+
+use std::fmt;
+
+/// A closed range of a physical magnitude, with its unit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range {
+    /// Smallest accepted value.
+    pub min: f64,
+    /// Largest accepted value.
+    pub max: f64,
+    /// Unit of both bounds (SI, as in the key names).
+    pub unit: &'static str,
+}
+
+impl Range {
+    /// `[min, max]` in `unit`.
+    pub const fn new(min: f64, max: f64, unit: &'static str) -> Self {
+        Self { min, max, unit }
+    }
+
+    /// Whether `x` is finite and within the range.
+    pub fn contains(&self, x: f64) -> bool {
+        x.is_finite() && x >= self.min && x <= self.max
+    }
+
+    /// `x` if it is in range, else the error describing the range.
+    pub fn check(&self, x: f64) -> Result<f64, OutOfRange> {
+        if self.contains(x) {
+            Ok(x)
+        } else {
+            Err(OutOfRange::Number {
+                value: x,
+                range: *self,
+            })
+        }
+    }
+}
+
+impl fmt::Display for Range {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "[{}, {}]", Num(self.min), Num(self.max))?;
+        if !self.unit.is_empty() {
+            write!(f, " {}", self.unit)?;
+        }
+        Ok(())
+    }
+}
+
+/// A closed range of a count.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Count {
+    /// Smallest accepted count.
+    pub min: usize,
+    /// Largest accepted count.
+    pub max: usize,
+}
+
+impl Count {
+    /// `min..=max`.
+    pub const fn new(min: usize, max: usize) -> Self {
+        Self { min, max }
+    }
+
+    /// Whether `n` is within the range.
+    pub fn contains(&self, n: usize) -> bool {
+        (self.min..=self.max).contains(&n)
+    }
+
+    /// `n` if it is in range, else the error describing the range.
+    pub fn check(&self, n: usize) -> Result<usize, OutOfRange> {
+        if self.contains(n) {
+            Ok(n)
+        } else {
+            Err(OutOfRange::Count {
+                value: n,
+                range: *self,
+            })
+        }
+    }
+}
+
+impl fmt::Display for Count {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}..={}", self.min, self.max)
+    }
+}
+
+/// A value outside its practical range.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum OutOfRange {
+    /// A magnitude (non-finite values included).
+    #[error("must be in {range}, got {}", Num(*value))]
+    Number {
+        /// The value given.
+        value: f64,
+        /// The accepted range.
+        range: Range,
+    },
+    /// A count.
+    #[error("must be in {range}, got {value}")]
+    Count {
+        /// The value given.
+        value: usize,
+        /// The accepted range.
+        range: Count,
+    },
+}
+
+/// A number printed compactly: the shortest round-trip form between 1e-3 and 1e6, scientific
+/// notation outside (`1e12`, not a 13-digit integer).
+#[derive(Debug, Clone, Copy)]
+pub struct Num(pub f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let x = self.0;
+        if x == 0.0 || !x.is_finite() || (1e-3..1e6).contains(&x.abs()) {
+            write!(f, "{x}")
+        } else {
+            write!(f, "{x:e}")
+        }
+    }
+}
+
+// ---- Structure files (docs/structure-files.md) ----
+
+/// Bending and torsional stiffness GJ, EI2, EI3 (N m²). Up to a solid steel cylinder 2 m across
+/// (EI ≈ 1.6e11 N m²); HALE wings are 1e4–1e7. Beyond the top the beam residual, scaled by
+/// stiffness / L², rounds away the loads of any vehicle this project flies; the trim checks the
+/// resolution for the vehicle at hand (`flight::trim`).
+pub const STIFFNESS_N_M2: Range = Range::new(1e-6, 1e12, "N m^2");
+/// Axial and shear stiffness EA, GA2, GA3 (N): a steel section of 50 m² at the top.
+pub const AXIAL_SHEAR_STIFFNESS_N: Range = Range::new(1e-3, 1e13, "N");
+/// Elements of one beam (all segments together, and so of each segment). Every plant analysis
+/// is at least linear in it; 1000 elements trim in under a second.
+pub const ELEMENTS: Count = Count::new(1, 1000);
+/// Elements above which the dense eigen-analyses (`sil-plant eig`, `flutter`) are refused: their
+/// cost grows as the cube of the state dimension (≈ 12 states per element plus the inflow), and
+/// 96 elements already take half a minute per eigen-analysis.
+pub const DENSE_EIGEN_ELEMENTS_MAX: usize = 200;
+/// `[[sections]]` entries.
+pub const SECTIONS: Count = Count::new(1, 256);
+/// `[[segments]]` entries.
+pub const SEGMENTS: Count = Count::new(1, 256);
+/// `[[lumped_masses]]` entries.
+pub const LUMPED_MASSES: Count = Count::new(0, 1024);
+/// `[[point_loads]]` entries.
+pub const POINT_LOADS: Count = Count::new(0, 1024);
+/// `[static].load_steps` (initial load increments) and `[static].max_iterations`.
+pub const STATIC_ITERATIONS: Count = Count::new(1, 1000);
+/// `[modes].count` and `sil-plant modes --count`.
+pub const MODE_COUNT: Count = Count::new(1, 1000);
+/// `[simulate].output_every`.
+pub const OUTPUT_EVERY: Count = Count::new(1, 1_000_000);
+/// Time steps of a `[simulate]` run, `duration_s / time_step_s` rounded.
+pub const SIMULATE_STEPS: Count = Count::new(1, 10_000_000);
+
+// ---- Vehicle files (docs/vehicle-files.md) ----
+
+/// `[[pods]]` entries.
+pub const PODS: Count = Count::new(0, 64);
+/// Payload mass (kg), in the file and as `--payload-kg` (the campaign files use the same range).
+pub const PAYLOAD_KG: Range = Range::new(0.0, 1e4, "kg");
+/// Air density (kg/m³): 40 km altitude to cold sea-level air.
+pub const AIR_DENSITY_KG_M3: Range = Range::new(1e-3, 1.5, "kg/m^3");
+
+// ---- Text ----
+
+/// Characters of a free-text title (the shipped files cite their sources in up to 400).
+pub const TITLE_CHARS_MAX: usize = 1024;
+/// Characters of a name (a structure section, the airfoil that refers to it).
+pub const NAME_CHARS_MAX: usize = 64;
+
+// ---- `sil-plant` command line (docs/reliability.md, Plant) ----
+
+/// Trim and eigen-analysis speed (m/s): incompressible strip theory (Mach < 0.3 at sea level).
+pub const TRIM_SPEED_M_S: Range = Range::new(1.0, 100.0, "m/s");
+/// Step of a linearized implicit-midpoint map (s), `eig` and `flutter --time-step-s`.
+pub const LINEARIZATION_STEP_S: Range = Range::new(1e-5, 0.5, "s");
+/// Frequency cut of a mode listing (rad/s), `--max-frequency-rad-s`.
+pub const LISTING_FREQUENCY_RAD_S: Range = Range::new(0.0, 1e5, "rad/s");
+/// Airspeeds of a flutter grid (m/s).
+pub const FLUTTER_SPEED_M_S: Range = Range::new(1e-3, 1000.0, "m/s");
+/// Intervals of a flutter speed grid, `flutter --steps`.
+pub const FLUTTER_STEPS: Count = Count::new(1, 1000);
+/// Bisection steps per flutter or divergence crossing, `flutter --refine-steps`: 40 halvings
+/// resolve the grid interval to 1e-12 of itself, beyond what the eigenvalues carry.
+pub const REFINE_STEPS: Count = Count::new(0, 40);
+/// Time steps per size of `sil-plant bench --steps`.
+pub const BENCH_STEPS: Count = Count::new(1, 100_000);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_print_compactly() {
+        assert_eq!(Num(1e12).to_string(), "1e12");
+        assert_eq!(Num(1e-6).to_string(), "1e-6");
+        assert_eq!(Num(1.225).to_string(), "1.225");
+        assert_eq!(Num(f64::NAN).to_string(), "NaN");
+        assert_eq!(STIFFNESS_N_M2.to_string(), "[1e-6, 1e12] N m^2");
+    }
+
+    #[test]
+    fn ranges_reject_non_finite_and_outside() {
+        assert!(STIFFNESS_N_M2.contains(8.265e5));
+        for x in [f64::NAN, f64::INFINITY, 1e22, 0.0, -1.0] {
+            assert!(STIFFNESS_N_M2.check(x).is_err(), "{x}");
+        }
+        assert_eq!(
+            ELEMENTS.check(1 << 40).unwrap_err().to_string(),
+            "must be in 1..=1000, got 1099511627776"
+        );
+        assert_eq!(
+            PAYLOAD_KG.check(-5.0).unwrap_err().to_string(),
+            "must be in [0, 10000] kg, got -5"
+        );
+    }
+}
