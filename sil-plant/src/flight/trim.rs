@@ -27,14 +27,24 @@
 //! ([`load_balance`], [`TrimError::Unbalanced`]).
 
 use crate::aero::AirData;
-use crate::beam::model::{BeamModel, Boundary, LumpedMass, PointLoad, Segment};
-use crate::beam::physics::{self, BeamState, DistributedLoads, ElementKinematics, NodeConfig};
+use crate::beam::model::{BeamModel, Boundary, Segment};
+use crate::beam::physics::{self, BeamState, DistributedLoads};
 use crate::beam::so3;
 use crate::beam::statics::{self, NewtonWorkspace, StaticSettings};
 use crate::flight::loads::{ControlInputs, SteadyLoads};
 use crate::flight::model::AircraftModel;
 use nalgebra::{Matrix3, Vector3};
 use std::fmt;
+
+mod balance;
+mod half;
+
+use balance::jacobian_condition;
+pub use balance::{
+    LoadBalance, MAX_JACOBIAN_CONDITION, load_balance, result_balance, total_external_load,
+};
+use half::{HalfLoads, mirror_to_full};
+pub use half::{centre_node, clamp_imbalance, half_beam};
 
 /// Default trim speed: 40 ft/s (reference §1.4), m/s.
 pub const DEFAULT_SPEED_M_S: f64 = 12.192;
@@ -134,36 +144,6 @@ pub struct TrimResult {
     /// iteration was needed; checked against [`MAX_JACOBIAN_CONDITION`]).
     pub jacobian_condition: f64,
 }
-
-/// Net external load on the whole aircraft at a trimmed state, summed independently of the
-/// solver's clamp reaction ([`total_external_load`]: strips, pods, thrust, gravity).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LoadBalance {
-    /// Net force, inertial (N).
-    pub force_i_n: Vector3<f64>,
-    /// Net moment about the root node, inertial (N m).
-    pub moment_i_n_m: Vector3<f64>,
-    /// |force| / weight.
-    pub force_per_weight: f64,
-    /// |moment| / (weight × root chord).
-    pub moment_per_weight_chord: f64,
-}
-
-impl LoadBalance {
-    /// The larger of the two relative imbalances.
-    pub fn relative(&self) -> f64 {
-        self.force_per_weight.max(self.moment_per_weight_chord)
-    }
-}
-
-/// Largest condition number accepted for the outer Newton's 3×3 Jacobian, rows scaled by
-/// (W, W, W c) and columns by (1 rad, 1 rad, W / engines): a healthy trim has 20–30 (lift,
-/// pitch and drag respond to α, δ and T at order one); beyond this bound a direction of the
-/// unknowns has no resolvable effect on the out-of-balance loads and the Newton step is noise.
-pub const MAX_JACOBIAN_CONDITION: f64 = 1e6;
-
-/// Unknowns of the trim, in the order of the Newton vector.
-const UNKNOWNS: [&str; 3] = ["root pitch", "flap", "thrust"];
 
 /// Failure of the trim.
 #[derive(Debug, Clone, PartialEq)]
@@ -301,174 +281,10 @@ pub fn stiffened_beam(model: &BeamModel, factor: f64) -> BeamModel {
     m
 }
 
-/// Index of the centre node of a beam symmetric about it.
-pub fn centre_node(model: &BeamModel) -> Result<usize, TrimError> {
-    let ne = model.n_elements();
-    if !ne.is_multiple_of(2) {
-        return Err(TrimError::NotSymmetric(format!("{ne} elements (odd)")));
-    }
-    let nc = ne / 2;
-    let l = model.length_m();
-    if (model.node_s_m[nc] - 0.5 * l).abs() > 1e-9 * l {
-        return Err(TrimError::NotSymmetric(format!(
-            "node {nc} is at s = {} m, not at half the length {} m",
-            model.node_s_m[nc],
-            0.5 * l
-        )));
-    }
-    for e in 0..nc {
-        let (a, b) = (&model.elements[e], &model.elements[ne - 1 - e]);
-        if (a.ds_m - b.ds_m).abs() > 1e-9 * l || model.section(e) != model.section(ne - 1 - e) {
-            return Err(TrimError::NotSymmetric(format!(
-                "elements {e} and {} differ",
-                ne - 1 - e
-            )));
-        }
-    }
-    Ok(nc)
-}
-
-/// The right half of a symmetric beam as a clamped-free beam whose node 0 is the centre node
-/// `nc` of `full`, placed at the origin with frame `c_root_bi`. Lumped masses and point loads
-/// at the centre node are halved; the others keep their nodes (index − nc).
-pub fn half_beam(full: &BeamModel, nc: usize, c_root_bi: &Matrix3<f64>) -> BeamModel {
-    let mut segs = Vec::new();
-    let mut e0 = 0;
-    for s in &full.segments {
-        let ne = s.elements;
-        if e0 + ne > nc {
-            let mut h = s.clone();
-            if e0 < nc {
-                // The centre lies inside this segment: keep its outboard part, no kink.
-                h.elements = e0 + ne - nc;
-                h.length_m = s.length_m * h.elements as f64 / ne as f64;
-                h.kink = Matrix3::identity();
-            }
-            segs.push(h);
-        }
-        e0 += ne;
-    }
-    let mut m = BeamModel::new(segs, Boundary::ClampedFree, Vector3::zeros(), *c_root_bi);
-    m.gravity_i_m_s2 = full.gravity_i_m_s2;
-    m.lumped_masses = full
-        .lumped_masses
-        .iter()
-        .filter(|lm| lm.node >= nc)
-        .map(|lm| {
-            let k = if lm.node == nc { 0.5 } else { 1.0 };
-            LumpedMass {
-                node: lm.node - nc,
-                mass_kg: lm.mass_kg * k,
-                inertia_b_kg_m2: lm.inertia_b_kg_m2 * k,
-                change: lm.change.map(|(t, ma)| (t, ma * k)),
-                ..lm.clone()
-            }
-        })
-        .collect();
-    m.point_loads = full
-        .point_loads
-        .iter()
-        .filter(|pl| pl.node >= nc)
-        .map(|pl| {
-            let k = if pl.node == nc { 0.5 } else { 1.0 };
-            PointLoad {
-                node: pl.node - nc,
-                force_i_n: pl.force_i_n * k,
-                moment_i_n_m: pl.moment_i_n_m * k,
-                force_b_n: pl.force_b_n * k,
-                moment_b_n_m: pl.moment_b_n_m * k,
-            }
-        })
-        .collect();
-    m
-}
-
-/// Loads of the full beam seen by the half beam: element `e` is the full element `e + nc`,
-/// node `n` the full node `n + nc` (the centre node's nodal loads halved); all scaled by
-/// `scale` (load continuation).
-struct HalfLoads<'a> {
-    full: &'a dyn DistributedLoads,
-    full_model: &'a BeamModel,
-    nc: usize,
-    scale: f64,
-}
-
-impl DistributedLoads for HalfLoads<'_> {
-    fn element_loads(
-        &self,
-        _model: &BeamModel,
-        kin: &ElementKinematics,
-        t_s: f64,
-    ) -> (Vector3<f64>, Vector3<f64>) {
-        let k = ElementKinematics {
-            element: kin.element + self.nc,
-            ..*kin
-        };
-        let (f, m) = self.full.element_loads(self.full_model, &k, t_s);
-        (f * self.scale, m * self.scale)
-    }
-    fn nodal_loads(
-        &self,
-        _model: &BeamModel,
-        n: usize,
-        cfg: &NodeConfig,
-        t_s: f64,
-    ) -> (Vector3<f64>, Vector3<f64>) {
-        let (f, m) = self
-            .full
-            .nodal_loads(self.full_model, n + self.nc, cfg, t_s);
-        let k = self.scale * if n == 0 { 0.5 } else { 1.0 };
-        (f * k, m * k)
-    }
-}
-
-fn node_cfg(s: &BeamState, n: usize) -> NodeConfig {
-    NodeConfig {
-        c_bi: s.c_bi[n],
-        r_i: s.r_i_m[n],
-        v_i: s.v_i_m_s[n],
-        omega_b: s.omega_b_rad_s[n],
-    }
-}
-
-/// Net load on the clamped node 0 of a clamped-free beam in static equilibrium (everything but
-/// the clamp): the out-of-balance external load of the whole structure, inertial force (N) and
-/// moment about node 0 (N m). Zero when the free structure would be in equilibrium.
-pub fn clamp_imbalance(
-    model: &BeamModel,
-    state: &BeamState,
-    loads: &dyn DistributedLoads,
-) -> (Vector3<f64>, Vector3<f64>) {
-    let a = node_cfg(state, 0);
-    let b = node_cfg(state, 1);
-    let o = physics::element_eval(model, 0, &a, &b, None, &state.force_b_n[0], loads, 0.0);
-    let (fg, mg) = physics::node_external(model, 0, &a, 1.0, 1.0, 0.0);
-    let (fl, ml) = loads.nodal_loads(model, 0, &a, 0.0);
-    (o.force_a + fg + fl, o.moment_a + mg + ml)
-}
-
 /// Scaled residual tolerance of the trim's beam statics: 1e-7 N, but not below 3e-14 (the
 /// rounding floor of residuals scaled by stiffness / L²) nor above 1e-10.
 fn static_tolerance(model: &BeamModel) -> f64 {
     (1e-7 / model.force_ref_n).clamp(3e-14, 1e-10)
-}
-
-/// Condition number of the scaled trim Jacobian and the unknown with the largest share of its
-/// least sensitive direction (right singular vector of the smallest singular value).
-fn jacobian_condition(jac_scaled: &Matrix3<f64>) -> (f64, &'static str) {
-    let svd = jac_scaled.svd(false, true);
-    let sv = svd.singular_values;
-    let (imin, smin) = sv.argmin();
-    let cond = if smin > 0.0 && sv.max().is_finite() {
-        sv.max() / smin
-    } else {
-        f64::INFINITY
-    };
-    let weakest = svd
-        .v_t
-        .and_then(|vt| (0..3).max_by(|&a, &b| vt[(imin, a)].abs().total_cmp(&vt[(imin, b)].abs())))
-        .unwrap_or(0);
-    (cond, UNKNOWNS[weakest])
 }
 
 /// Static shape of the half beam at load factor 1: Newton from `state` (warm start), else load
@@ -523,52 +339,6 @@ fn solve_half(
     }
     *state = s;
     Ok(())
-}
-
-/// Mirror image of the half solution (right half, node 0 = centre) about the root's 2-3 plane
-/// (inertial X = 0), giving the full beam's node positions and frames (node `nc` = centre).
-/// Frames of the left half: axis 1 still points to the right tip (`c' = D c P`, P the
-/// reflection, D = diag(−1, 1, 1)); left node n takes the mirrored frame of the START of the
-/// right element m = 2nc − n (`Q_m C_m`), because a node's frame is that of the element ending
-/// there (kinks sit at element starts). Element forces: axial kept, shear components reversed.
-fn mirror_to_full(full: &BeamModel, half: &BeamState, nc: usize) -> BeamState {
-    let p = Matrix3::from_diagonal(&Vector3::new(-1.0, 1.0, 1.0));
-    let nn = 2 * nc + 1;
-    let mut c = Vec::with_capacity(nn);
-    let mut r = Vec::with_capacity(nn);
-    for n in 0..nn {
-        if n >= nc {
-            c.push(half.c_bi[n - nc]);
-            r.push(half.r_i_m[n - nc]);
-        } else {
-            let k = nc - n;
-            let m = nc + k;
-            let q = if m < full.n_elements() {
-                full.elements[m].kink
-            } else {
-                Matrix3::identity()
-            };
-            c.push(p * q * half.c_bi[k] * p);
-            r.push(p * half.r_i_m[k]);
-        }
-    }
-    let mut f = Vec::with_capacity(2 * nc);
-    for e in 0..2 * nc {
-        if e >= nc {
-            f.push(half.force_b_n[e - nc]);
-        } else {
-            let h = half.force_b_n[2 * nc - 1 - e - nc];
-            f.push(Vector3::new(h.x, -h.y, -h.z));
-        }
-    }
-    BeamState {
-        t_s: 0.0,
-        c_bi: c,
-        r_i_m: r,
-        v_i_m_s: vec![Vector3::zeros(); nn],
-        omega_b_rad_s: vec![Vector3::zeros(); nn],
-        force_b_n: f,
-    }
 }
 
 /// The aircraft with the trim's wind `(0, −V, 0)` and the stiffness of `structure`.
@@ -626,7 +396,7 @@ pub fn trim(aircraft: &AircraftModel, settings: &TrimSettings) -> Result<TrimRes
         force_res_n / weight,
         force_res_n * half.length_ref_m / (weight * chord),
     );
-    if !(resolution <= settings.tolerance) {
+    if resolution.is_nan() || resolution > settings.tolerance {
         return Err(TrimError::LoadResolution {
             resolution,
             tolerance: settings.tolerance,
@@ -684,7 +454,7 @@ pub fn trim(aircraft: &AircraftModel, settings: &TrimSettings) -> Result<TrimRes
         let jac_scaled = Matrix3::from_fn(|i, j| jac[(i, j)] * unit[j] / scale[i]);
         let (condition, insensitive) = jacobian_condition(&jac_scaled);
         jacobian_condition_max = jacobian_condition_max.max(condition);
-        if !(condition <= MAX_JACOBIAN_CONDITION) {
+        if condition.is_nan() || condition > MAX_JACOBIAN_CONDITION {
             return Err(TrimError::IllConditioned {
                 condition,
                 insensitive,
@@ -776,7 +546,7 @@ pub fn trim(aircraft: &AircraftModel, settings: &TrimSettings) -> Result<TrimRes
     }
     state.c_bi[nc] = pitch_frame(x[0]);
     let balance = load_balance(&ac, &state, &inputs, nc, weight);
-    if !(balance.relative() <= settings.balance_tolerance) {
+    if balance.relative().is_nan() || balance.relative() > settings.balance_tolerance {
         return Err(TrimError::Unbalanced {
             balance,
             tolerance: settings.balance_tolerance,
@@ -803,43 +573,6 @@ pub fn trim(aircraft: &AircraftModel, settings: &TrimSettings) -> Result<TrimRes
     })
 }
 
-/// Independent load balance of a trimmed state of `aircraft` (its wind set to the trim's
-/// `(0, −V, 0)`): [`total_external_load`] about the root node `root_node`, relative to
-/// `weight_n` and `weight_n` × the first segment's chord.
-pub fn load_balance(
-    aircraft: &AircraftModel,
-    state: &BeamState,
-    inputs: &ControlInputs,
-    root_node: usize,
-    weight_n: f64,
-) -> LoadBalance {
-    let chord = aircraft.beam.segments[0].chord_m;
-    let (f, m) = total_external_load(aircraft, state, inputs, &state.r_i_m[root_node]);
-    LoadBalance {
-        force_i_n: f,
-        moment_i_n_m: m,
-        force_per_weight: f.norm() / weight_n,
-        moment_per_weight_chord: m.norm() / (weight_n * chord),
-    }
-}
-
-/// [`load_balance`] of a trim result: `aircraft` as passed to [`trim`] (the trim wind is set
-/// here; the stiffness does not enter the external loads).
-pub fn result_balance(aircraft: &AircraftModel, result: &TrimResult) -> LoadBalance {
-    let mut a = aircraft.clone();
-    a.wing.air = AirData {
-        wind_i_m_s: Vector3::new(0.0, -result.speed_m_s, 0.0),
-        ..*aircraft.air()
-    };
-    load_balance(
-        &a,
-        &result.state,
-        &result.inputs,
-        result.root_node,
-        result.weight_n,
-    )
-}
-
 /// The free-flight initial state from a trim: the trimmed shape with the uniform velocity
 /// `(0, V, 0)` (inertial, heading +Y) at every node, zero angular velocity, still air.
 pub fn free_flight_initial_state(result: &TrimResult) -> BeamState {
@@ -848,56 +581,6 @@ pub fn free_flight_initial_state(result: &TrimResult) -> BeamState {
         *v = Vector3::new(0.0, result.speed_m_s, 0.0);
     }
     s
-}
-
-/// Total external loads on the whole aircraft at a shape, with the aircraft's own air data
-/// (set its wind to `(0, −V, 0)` for a trim state at rest): (force N, moment about `about_i` N m),
-/// inertial components; aerodynamic strips, pods, thrust and gravity included. An independent
-/// check of the trim's equilibrium on the full beam.
-pub fn total_external_load(
-    aircraft: &AircraftModel,
-    state: &BeamState,
-    inputs: &ControlInputs,
-    about_i: &Vector3<f64>,
-) -> (Vector3<f64>, Vector3<f64>) {
-    let model = &aircraft.beam;
-    let loads = SteadyLoads {
-        model: aircraft,
-        inputs: *inputs,
-    };
-    let mut f = Vector3::zeros();
-    let mut m = Vector3::zeros();
-    for e in 0..model.n_elements() {
-        let g = physics::element_geometry(model, e, &state.c_bi[e], &state.c_bi[e + 1]);
-        let ds = model.elements[e].ds_m;
-        // Arc midpoint of the constant-curvature element (rigid axially), as the beam forms it;
-        // the beam lumps half the strip load to each node at the half-element centroids, so the
-        // discrete load acts at ¼(r_a + r_b) + ½ r_mid.
-        let r_mid = state.r_i_m[e]
-            + g.c_start.transpose() * (so3::texp(&(g.k * (0.5 * ds))) * Vector3::x()) * (0.5 * ds);
-        let lever = (state.r_i_m[e] + state.r_i_m[e + 1]) * 0.25 + r_mid * 0.5;
-        let kin = ElementKinematics {
-            element: e,
-            ds_m: ds,
-            c_bi: g.c_mid,
-            r_i_m: r_mid,
-            velocity_b_m_s: g.c_mid * ((state.v_i_m_s[e] + state.v_i_m_s[e + 1]) * 0.5),
-            omega_b_rad_s: Vector3::zeros(),
-            curvature_b_1_m: g.k,
-        };
-        let (fl, ml) = loads.element_loads(model, &kin, 0.0);
-        let fi = g.c_mid.transpose() * fl * ds;
-        f += fi;
-        m += g.c_mid.transpose() * ml * ds + (lever - about_i).cross(&fi);
-    }
-    for n in 0..model.n_nodes() {
-        let cfg = node_cfg(state, n);
-        let (fg, mg) = physics::node_external(model, n, &cfg, 1.0, 1.0, 0.0);
-        let (fl, ml) = loads.nodal_loads(model, n, &cfg, 0.0);
-        f += fg + fl;
-        m += mg + ml + (state.r_i_m[n] - about_i).cross(&(fg + fl));
-    }
-    (f, m)
 }
 
 #[cfg(test)]
