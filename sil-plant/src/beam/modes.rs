@@ -26,6 +26,20 @@ pub fn node_mass_block(model: &BeamModel, state: &BeamState, n: usize, t_s: f64)
     b
 }
 
+/// Failure of the modal analysis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum ModesError {
+    /// K + σM could not be factorized.
+    #[error("stiffness matrix singular at column {column}")]
+    Singular {
+        /// Column of the zero pivot.
+        column: usize,
+    },
+    /// The dense eigenvalue solver did not converge.
+    #[error("eigenvalue solver failed: {0:?}")]
+    Eigen(faer::linalg::evd::EvdError),
+}
+
 /// Natural frequencies (rad/s, ascending, `count` of them) about `state` with the model's loads
 /// scaled by `load_factor` (their stiffness enters through the Jacobian).
 pub fn natural_frequencies(
@@ -34,7 +48,7 @@ pub fn natural_frequencies(
     load_factor: f64,
     loads: &dyn DistributedLoads,
     count: usize,
-) -> Result<Vec<f64>, String> {
+) -> Result<Vec<f64>, ModesError> {
     let n = physics::n_unknowns(model.n_nodes());
     let mut jac = BandMatrix::new(n, HALF_BAND, HALF_BAND);
     let p = StaticProblem {
@@ -98,7 +112,7 @@ pub fn natural_frequencies(
         }
     }
     kb.factorize()
-        .map_err(|e| format!("stiffness matrix singular at column {}", e.column))?;
+        .map_err(|e| ModesError::Singular { column: e.column })?;
     let m = dofs.len();
     let mut a = faer::Mat::<f64>::zeros(m, m);
     let mut col = vec![0.0; n];
@@ -115,9 +129,7 @@ pub fn natural_frequencies(
             a[(ci, cj)] = col[gi];
         }
     }
-    let mu = a
-        .eigenvalues()
-        .map_err(|e| format!("eigenvalue solver failed: {e:?}"))?;
+    let mu = a.eigenvalues().map_err(ModesError::Eigen)?;
     let mumax = mu.iter().map(|z| z.re.hypot(z.im)).fold(0.0, f64::max);
     let mut w: Vec<f64> = mu
         .iter()

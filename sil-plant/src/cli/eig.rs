@@ -2,14 +2,19 @@
 //! eigenvalues of the free-flying vehicle about straight-and-level trim with mode labels
 //! (`sil_plant::stability::eig`, docs/theory/stability.md §3).
 
+use super::args;
+use super::error::CliError;
+use super::progress::Progress;
+use super::trim::{StructureArg, load_vehicle};
+use sil_plant::bounds;
 use sil_plant::flight::aircraft::{AircraftState, FlexibleAircraft, FlightSettings};
 use sil_plant::flight::deformed::DeformedAircraft;
 use sil_plant::flight::model::{AeroOptions, AircraftModel};
 use sil_plant::flight::trim::{self, RIGID_STIFFNESS_FACTOR, Structure, TrimSettings};
 use sil_plant::stability::eig::{
-    AircraftModesOptions, LabelledMode, aircraft_modes, deformed_modes,
+    AircraftModesOptions, LabelledMode, aircraft_modes_with_progress, deformed_modes,
 };
-use sil_plant::vehicle_file::VehicleFile;
+use std::io::Write;
 use std::path::PathBuf;
 
 /// Arguments of `sil-plant eig`.
@@ -17,21 +22,24 @@ use std::path::PathBuf;
 pub struct Args {
     /// Vehicle file (TOML).
     pub file: PathBuf,
-    /// Payload mass (kg), replacing the file's `[payload].mass_kg`.
-    #[arg(long)]
+    /// Payload mass (kg, 0 to 1e4), replacing the file's `[payload].mass_kg`.
+    #[arg(long, value_parser = args::number(bounds::PAYLOAD_KG), allow_negative_numbers = true)]
     pub payload_kg: Option<f64>,
-    /// Flight speed (m/s).
-    #[arg(long, default_value_t = trim::DEFAULT_SPEED_M_S)]
+    /// Flight speed (m/s, 1 to 100).
+    #[arg(long, default_value_t = trim::DEFAULT_SPEED_M_S,
+          value_parser = args::number(bounds::TRIM_SPEED_M_S), allow_negative_numbers = true)]
     pub speed_m_s: f64,
     /// `flexible` (the file's stiffness), `rigid` (GJ, EI × 1e3) or `deformed` (the flexible
     /// trimmed shape frozen as a rigid body, `flight::deformed`).
-    #[arg(long, default_value = "flexible")]
-    pub structure: String,
-    /// Step of the linearized implicit-midpoint map (s).
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, value_enum, default_value = "flexible")]
+    pub structure: StructureArg,
+    /// Step of the linearized implicit-midpoint map (s, 1e-5 to 0.5).
+    #[arg(long, default_value_t = 0.05,
+          value_parser = args::number(bounds::LINEARIZATION_STEP_S), allow_negative_numbers = true)]
     pub time_step_s: f64,
-    /// Modes above this |s| are left out of the listing (rad/s).
-    #[arg(long, default_value_t = 10.0)]
+    /// Modes above this |s| are left out of the listing (rad/s, 0 to 1e5).
+    #[arg(long, default_value_t = 10.0,
+          value_parser = args::number(bounds::LISTING_FREQUENCY_RAD_S), allow_negative_numbers = true)]
     pub max_frequency_rad_s: f64,
     /// Also list the aerodynamic-lag (inflow) modes.
     #[arg(long)]
@@ -54,36 +62,20 @@ fn mode_json(m: &LabelledMode) -> serde_json::Value {
     })
 }
 
-/// Runs the subcommand.
-pub fn run(args: &Args) -> Result<(), String> {
-    let (structure, deformed) = match args.structure.as_str() {
-        "flexible" => (Structure::Flexible, false),
-        "rigid" => (Structure::Rigid, false),
-        "deformed" => (Structure::Flexible, true),
-        other => {
-            return Err(format!(
-                "--structure: expected flexible, rigid or deformed, got \"{other}\""
-            ));
-        }
-    };
-    for (name, v) in [
-        ("--speed-m-s", args.speed_m_s),
-        ("--time-step-s", args.time_step_s),
-    ] {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(format!("{name} must be positive, got {v}"));
-        }
+/// Runs the subcommand, writing to `out` (progress of a long linearization on standard error).
+pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
+    let deformed = args.structure == StructureArg::Deformed;
+    let structure = args.structure.trim_structure();
+    let vehicle = load_vehicle(&args.file, args.payload_kg)?;
+    let mut aircraft = AircraftModel::from_vehicle(&vehicle, &AeroOptions::default())?;
+    let elements = aircraft.beam.n_elements();
+    if !deformed && elements > bounds::DENSE_EIGEN_ELEMENTS_MAX {
+        return Err(CliError::TooLarge {
+            command: "eig",
+            elements,
+            max: bounds::DENSE_EIGEN_ELEMENTS_MAX,
+        });
     }
-    let mut vehicle =
-        VehicleFile::load(&args.file).map_err(|e| e.to_string().trim_end().to_string())?;
-    if let Some(p) = args.payload_kg {
-        if !(p.is_finite() && p >= 0.0) {
-            return Err(format!("--payload-kg must be finite and >= 0, got {p}"));
-        }
-        vehicle = vehicle.with_payload_kg(p);
-    }
-    let mut aircraft = AircraftModel::from_vehicle(&vehicle, &AeroOptions::default())
-        .map_err(|e| e.to_string().trim_end().to_string())?;
     let tr = trim::trim(
         &aircraft,
         &TrimSettings {
@@ -92,10 +84,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             ..TrimSettings::default()
         },
     )
-    .map_err(|e| format!("trim failed: {e}"))?;
-    if !tr.converged {
-        return Err("trim did not converge".into());
-    }
+    .map_err(CliError::EigTrim)?;
     if structure == Structure::Rigid {
         aircraft.beam = trim::stiffened_beam(&aircraft.beam, RIGID_STIFFNESS_FACTOR);
     }
@@ -119,7 +108,25 @@ pub fn run(args: &Args) -> Result<(), String> {
             h_s: args.time_step_s,
             ..AircraftModesOptions::default()
         };
-        aircraft_modes(plant, &base, &tr.inputs, tr.speed_m_s, &opts)?
+        let mut progress = Progress::new("eig");
+        let r = aircraft_modes_with_progress(
+            plant,
+            &base,
+            &tr.inputs,
+            tr.speed_m_s,
+            &opts,
+            &mut |done, columns| {
+                if done < columns {
+                    progress.report(|| format!("linearized {done} of {columns} columns"));
+                } else {
+                    progress.milestone(|| {
+                        format!("linearized {columns} columns; eigen-decomposition of that size")
+                    });
+                }
+            },
+        )?;
+        progress.finish();
+        r
     };
     let shown: Vec<&LabelledMode> = r
         .modes
@@ -138,7 +145,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         let v = serde_json::json!({
             "vehicle": vehicle.title,
             "payload_kg": vehicle.payload.mass_kg,
-            "structure": args.structure,
+            "structure": args.structure.as_str(),
             "speed_m_s": tr.speed_m_s,
             "alpha_deg": tr.alpha_rad.to_degrees(),
             "flap_deg": tr.flap_rad.to_degrees(),
@@ -150,36 +157,37 @@ pub fn run(args: &Args) -> Result<(), String> {
             "modes": shown.iter().map(|m| mode_json(m)).collect::<Vec<_>>(),
             "neutral": r.neutral.iter().map(mode_json).collect::<Vec<_>>(),
         });
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&v).map_err(|e| e.to_string())?
-        );
+        writeln!(out, "{v:#}")?;
         return Ok(());
     }
-    println!("{}", vehicle.title);
-    println!(
+    writeln!(out, "{}", vehicle.title)?;
+    writeln!(
+        out,
         "payload {:.2} kg, {} structure, trim at {:.3} m/s: alpha {:.3} deg, flap {:.3} deg, thrust {:.2} N per engine",
         vehicle.payload.mass_kg,
-        args.structure,
+        args.structure.as_str(),
         tr.speed_m_s,
         tr.alpha_rad.to_degrees(),
         tr.flap_rad.to_degrees(),
         tr.thrust_per_engine_n
-    );
-    println!(
+    )?;
+    writeln!(
+        out,
         "reduced dimension {}, worst residual {:.1e}, {} neutral eigenvalues, {} aerodynamic-lag modes{}",
         r.reduced_dimension,
         r.worst_residual,
         r.neutral_count,
         lag,
         if args.all { "" } else { " (not listed; --all)" }
-    );
-    println!(
+    )?;
+    writeln!(
+        out,
         "{:<38} {:>10} {:>10} {:>8} {:>6} {:>6} {:>6}",
         "mode", "Re 1/s", "Im rad/s", "zeta", "rigid", "sym", "inflow"
-    );
+    )?;
     for m in shown {
-        println!(
+        writeln!(
+            out,
             "{:<38} {:>10.5} {:>10.5} {:>8.4} {:>6.2} {:>6.2} {:>6.2}",
             m.label,
             m.real_1_s,
@@ -188,7 +196,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             m.rigid_share,
             m.symmetric_share,
             m.inflow_share
-        );
+        )?;
     }
     Ok(())
 }

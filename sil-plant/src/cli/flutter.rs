@@ -2,9 +2,33 @@
 //! of a clamped wing file against airspeed, flutter and divergence speeds
 //! (`sil_plant::stability::flutter`, docs/theory/stability.md §4).
 
+use super::args;
+use super::error::CliError;
+use super::progress::Progress;
+use sil_plant::bounds;
 use sil_plant::stability::clamped_wing::WingFile;
-use sil_plant::stability::flutter::{About, FlutterOptions, flutter_analysis};
+use sil_plant::stability::flutter::{About, FlutterOptions, flutter_analysis_with_progress};
+use std::io::Write;
 use std::path::PathBuf;
+
+/// State the wing is linearized about.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AboutArg {
+    /// Undeformed wing, zero inflow.
+    Undeformed,
+    /// Static-aeroelastic equilibrium at each speed.
+    Static,
+}
+
+impl AboutArg {
+    /// The name as on the command line.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            AboutArg::Undeformed => "undeformed",
+            AboutArg::Static => "static",
+        }
+    }
+}
 
 /// Arguments of `sil-plant flutter`.
 #[derive(clap::Args, Debug)]
@@ -12,62 +36,62 @@ pub struct Args {
     /// Wing file (TOML): clamped-free structure plus airfoils (e.g.
     /// validation/wings/patil-hale.toml).
     pub file: PathBuf,
-    /// Air density (kg/m³).
-    #[arg(long)]
+    /// Air density (kg/m³, 1e-3 to 1.5).
+    #[arg(long, value_parser = args::number(bounds::AIR_DENSITY_KG_M3), allow_negative_numbers = true)]
     pub density_kg_m3: f64,
-    /// Lowest airspeed of the grid (m/s, > 0).
-    #[arg(long)]
+    /// Lowest airspeed of the grid (m/s, 1e-3 to 1000).
+    #[arg(long, value_parser = args::number(bounds::FLUTTER_SPEED_M_S), allow_negative_numbers = true)]
     pub speed_min_m_s: f64,
-    /// Highest airspeed of the grid (m/s).
-    #[arg(long)]
+    /// Highest airspeed of the grid (m/s, above the lowest, at most 1000).
+    #[arg(long, value_parser = args::number(bounds::FLUTTER_SPEED_M_S), allow_negative_numbers = true)]
     pub speed_max_m_s: f64,
-    /// Grid intervals.
-    #[arg(long, default_value_t = 20)]
+    /// Grid intervals (1 to 1000).
+    #[arg(long, default_value_t = 20, value_parser = args::count(bounds::FLUTTER_STEPS))]
     pub steps: usize,
-    /// Step size of the linearized implicit-midpoint map (s).
-    #[arg(long, default_value_t = 0.01)]
+    /// Step size of the linearized implicit-midpoint map (s, 1e-5 to 0.5).
+    #[arg(long, default_value_t = 0.01,
+          value_parser = args::number(bounds::LINEARIZATION_STEP_S), allow_negative_numbers = true)]
     pub time_step_s: f64,
     /// State linearized about: `undeformed` or `static` (static-aeroelastic equilibrium).
-    #[arg(long, default_value = "undeformed")]
-    pub about: String,
-    /// Bisection steps refining each crossing.
-    #[arg(long, default_value_t = 6)]
+    #[arg(long, value_enum, default_value = "undeformed")]
+    pub about: AboutArg,
+    /// Bisection steps refining each crossing (0 to 40).
+    #[arg(long, default_value_t = 6, value_parser = args::count(bounds::REFINE_STEPS))]
     pub refine_steps: usize,
-    /// Oscillatory modes above this frequency are left out of the table (rad/s).
-    #[arg(long, default_value_t = 100.0)]
+    /// Oscillatory modes above this frequency are left out of the table (rad/s, 0 to 1e5).
+    #[arg(long, default_value_t = 100.0,
+          value_parser = args::number(bounds::LISTING_FREQUENCY_RAD_S), allow_negative_numbers = true)]
     pub max_frequency_rad_s: f64,
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
 }
 
-/// Runs the subcommand.
-pub fn run(args: &Args) -> Result<(), String> {
-    let f = WingFile::load(&args.file).map_err(|e| e.to_string().trim_end().to_string())?;
-    if !(args.density_kg_m3.is_finite() && args.density_kg_m3 > 0.0) {
-        return Err(format!(
-            "--density-kg-m3 must be positive, got {}",
-            args.density_kg_m3
-        ));
+/// Runs the subcommand, writing to `out` (progress of a long analysis on standard error).
+pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
+    if args.speed_max_m_s <= args.speed_min_m_s {
+        return Err(CliError::Argument {
+            arg: "--speed-max-m-s",
+            message: format!(
+                "must be above --speed-min-m-s ({}), got {}",
+                args.speed_min_m_s, args.speed_max_m_s
+            ),
+        });
     }
-    if !(args.time_step_s.is_finite() && args.time_step_s > 0.0) {
-        return Err(format!(
-            "--time-step-s must be positive, got {}",
-            args.time_step_s
-        ));
-    }
-    let about = match args.about.as_str() {
-        "undeformed" => About::Undeformed,
-        "static" => About::Static,
-        other => {
-            return Err(format!(
-                "--about must be \"undeformed\" or \"static\", got \"{other}\""
-            ));
-        }
+    let f = WingFile::load(&args.file)?;
+    let about = match args.about {
+        AboutArg::Undeformed => About::Undeformed,
+        AboutArg::Static => About::Static,
     };
-    let wing = f
-        .to_wing(args.density_kg_m3)
-        .map_err(|e| e.to_string().trim_end().to_string())?;
+    let wing = f.to_wing(args.density_kg_m3)?;
+    let elements = wing.model.n_elements();
+    if elements > bounds::DENSE_EIGEN_ELEMENTS_MAX {
+        return Err(CliError::TooLarge {
+            command: "flutter",
+            elements,
+            max: bounds::DENSE_EIGEN_ELEMENTS_MAX,
+        });
+    }
     let opts = FlutterOptions {
         speed_min_m_s: args.speed_min_m_s,
         speed_max_m_s: args.speed_max_m_s,
@@ -77,7 +101,23 @@ pub fn run(args: &Args) -> Result<(), String> {
         refine_steps: args.refine_steps,
         max_table_frequency_rad_s: args.max_frequency_rad_s,
     };
-    let r = flutter_analysis(&wing, &opts)?;
+    let mut progress = Progress::new("flutter");
+    let r = flutter_analysis_with_progress(&wing, &opts, &mut |p| {
+        progress.report(|| {
+            if p.refine_done == 0 {
+                format!(
+                    "{} of {} speeds, {:.3} m/s",
+                    p.grid_done, p.grid_total, p.speed_m_s
+                )
+            } else {
+                format!(
+                    "{} speeds, bisection step {} at {:.4} m/s",
+                    p.grid_total, p.refine_done, p.speed_m_s
+                )
+            }
+        })
+    })?;
+    progress.finish();
     if args.json {
         let table: Vec<_> = r
             .points
@@ -99,7 +139,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         let v = serde_json::json!({
             "title": f.title,
             "density_kg_m3": args.density_kg_m3,
-            "about": args.about,
+            "about": args.about.as_str(),
             "elements": wing.model.n_elements(),
             "inflow_states": f.inflow_states,
             "flutter_speed_m_s": r.flutter_speed_m_s,
@@ -107,43 +147,46 @@ pub fn run(args: &Args) -> Result<(), String> {
             "divergence_speed_m_s": r.divergence_speed_m_s,
             "table": table,
         });
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&v).map_err(|e| e.to_string())?
-        );
+        writeln!(out, "{v:#}")?;
         return Ok(());
     }
-    println!("{}", f.title);
-    println!(
+    writeln!(out, "{}", f.title)?;
+    writeln!(
+        out,
         "density {} kg/m^3, {} elements, {} inflow states per strip, about the {} state",
         args.density_kg_m3,
         wing.model.n_elements(),
         f.inflow_states,
-        args.about
-    );
+        args.about.as_str()
+    )?;
     let show = |x: Option<f64>, unit: &str| match x {
         Some(v) => format!("{v:.3} {unit}"),
         None => "none in range".to_string(),
     };
-    println!(
+    writeln!(
+        out,
         "flutter speed {} (frequency {}); divergence speed {}",
         show(r.flutter_speed_m_s, "m/s"),
         show(r.flutter_frequency_rad_s, "rad/s"),
         show(r.divergence_speed_m_s, "m/s")
-    );
-    println!("root locus: speed m/s | max Re of real eigenvalues | oscillatory Re ± i Im (1/s)");
+    )?;
+    writeln!(
+        out,
+        "root locus: speed m/s | max Re of real eigenvalues | oscillatory Re ± i Im (1/s)"
+    )?;
     for p in &r.points {
         let modes: Vec<String> = p
             .modes
             .iter()
             .map(|m| format!("{:.4}{:+.3}i", m.real_1_s, m.imag_rad_s))
             .collect();
-        println!(
+        writeln!(
+            out,
             "{:8.3} | {:10.4} | {}",
             p.speed_m_s,
             p.real_max,
             modes.join("  ")
-        );
+        )?;
     }
     Ok(())
 }

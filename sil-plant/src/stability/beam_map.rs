@@ -10,7 +10,7 @@
 //! δθ)`, exact when the base velocity field is zero or a uniform translation (γ is invariant
 //! under rigid motion).
 
-use super::linearize::StepMap;
+use super::linearize::{StepFailure, StepMap};
 use crate::beam::dynamics::Integrator;
 use crate::beam::model::BeamModel;
 use crate::beam::physics::{self, BeamState, DistributedLoads};
@@ -212,11 +212,11 @@ impl StepMap for BeamMap<'_> {
     fn local(&self, base: &BeamState, x: &BeamState, dx: &mut [f64]) {
         beam_local(self.model, base, x, dx);
     }
-    fn step(&mut self, state: &mut BeamState) -> Result<(), String> {
+    fn step(&mut self, state: &mut BeamState) -> Result<(), StepFailure> {
         self.integrator
             .step(self.model, state, self.h_s, self.loads)
             .map(|_| ())
-            .map_err(|e| e.to_string())
+            .map_err(StepFailure::from)
     }
     fn time_step_s(&self) -> f64 {
         self.h_s

@@ -14,10 +14,10 @@
 //! continuous linear aeroelastic system.
 
 use super::beam_map;
-use super::linearize::StepMap;
+use super::linearize::{StepFailure, StepMap};
 use crate::aero::strip::{SectionMotion, quasi_steady_loads, unsteady_loads};
 use crate::aero::{AeroModelKind, AirData, SectionAero, StripDef, WingAero};
-use crate::beam::dynamics::{DynamicSettings, Integrator};
+use crate::beam::dynamics::{DynamicSettings, Integrator, StepError};
 use crate::beam::model::{BeamModel, Boundary};
 use crate::beam::physics::{self, BeamState, DistributedLoads, ElementKinematics};
 use crate::beam::so3;
@@ -381,7 +381,7 @@ impl<'a> ClampedWingMap<'a> {
     }
 
     /// Advances `state` by one step (beam and inflow).
-    pub fn advance(&mut self, state: &mut WingState) -> Result<(), String> {
+    pub fn advance(&mut self, state: &mut WingState) -> Result<(), StepError> {
         let model = &self.wing.model;
         let h = self.h_s;
         self.s0.clone_from(&state.beam);
@@ -398,9 +398,7 @@ impl<'a> ClampedWingMap<'a> {
             w0_i: &self.w0_i,
             lam0: &self.lam0,
         };
-        self.integrator
-            .step(model, &mut state.beam, h, &loads)
-            .map_err(|e| e.to_string())?;
+        self.integrator.step(model, &mut state.beam, h, &loads)?;
         // Final mid-step kinematics -> condensed inflow -> end-of-step inflow.
         let s1 = &state.beam;
         let s0 = &self.s0;
@@ -445,8 +443,8 @@ impl StepMap for ClampedWingMap<'_> {
             dx[nb + i] = x.inflow[i] - base.inflow[i];
         }
     }
-    fn step(&mut self, state: &mut WingState) -> Result<(), String> {
-        self.advance(state)
+    fn step(&mut self, state: &mut WingState) -> Result<(), StepFailure> {
+        Ok(self.advance(state)?)
     }
     fn time_step_s(&self) -> f64 {
         self.h_s

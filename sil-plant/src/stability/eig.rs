@@ -29,7 +29,8 @@
 
 use super::beam_map;
 use super::linearize::{
-    Linearization, LinearizeOptions, Mode, Recovery, StepMap, eigen_modes, linearize,
+    Linearization, LinearizeError, LinearizeOptions, Mode, Recovery, StepFailure, StepMap,
+    eigen_modes, linearize, linearize_with_progress,
 };
 use crate::beam::physics::BeamState;
 use crate::flight::aircraft::{AircraftState, FlexibleAircraft};
@@ -71,11 +72,11 @@ impl StepMap for AircraftMap {
             dx[nb + i] = x.aero.inflow_m_s[i] - base.aero.inflow_m_s[i];
         }
     }
-    fn step(&mut self, state: &mut AircraftState) -> Result<(), String> {
+    fn step(&mut self, state: &mut AircraftState) -> Result<(), StepFailure> {
         self.aircraft
             .step(state, &self.inputs, self.h_s)
             .map(|_| ())
-            .map_err(|e| e.to_string())
+            .map_err(StepFailure::from)
     }
     fn time_step_s(&self) -> f64 {
         self.h_s
@@ -525,12 +526,25 @@ impl Default for AircraftModesOptions {
 /// Linearizes `aircraft` about `base` (a steady flight state with `inputs` held) and labels the
 /// modes; `speed_m_s` is the air speed of the flight state.
 pub fn aircraft_modes(
+    aircraft: FlexibleAircraft,
+    base: &AircraftState,
+    inputs: &ControlInputs,
+    speed_m_s: f64,
+    opts: &AircraftModesOptions,
+) -> Result<AircraftModes, LinearizeError> {
+    aircraft_modes_with_progress(aircraft, base, inputs, speed_m_s, opts, &mut |_, _| {})
+}
+
+/// [`aircraft_modes`], calling `progress(columns_done, columns)` during the linearization (the
+/// eigen-decomposition that follows reports nothing).
+pub fn aircraft_modes_with_progress(
     mut aircraft: FlexibleAircraft,
     base: &AircraftState,
     inputs: &ControlInputs,
     speed_m_s: f64,
     opts: &AircraftModesOptions,
-) -> Result<AircraftModes, String> {
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<AircraftModes, LinearizeError> {
     aircraft.settings.dynamics.tolerance = opts.newton_tolerance;
     aircraft.settings.dynamics.full_newton = false;
     aircraft.settings.dynamics.reuse_jacobian_across_steps = true;
@@ -540,7 +554,7 @@ pub fn aircraft_modes(
         inputs: *inputs,
         h_s: opts.h_s,
     };
-    let lin = linearize(&mut map, base, &opts.linearize)?;
+    let lin = linearize_with_progress(&mut map, base, &opts.linearize, progress)?;
     let modes = eigen_modes(&lin)?;
     let ctx = LabelContext::new(&model, &base.beam);
     let b = model
@@ -613,7 +627,7 @@ impl StepMap for DeformedMap<'_> {
             }
         }
     }
-    fn step(&mut self, state: &mut DeformedState) -> Result<(), String> {
+    fn step(&mut self, state: &mut DeformedState) -> Result<(), StepFailure> {
         self.aircraft.step(state, &self.inputs, self.h_s);
         Ok(())
     }
@@ -642,7 +656,7 @@ pub fn deformed_modes(
     speed_m_s: f64,
     h_s: f64,
     neutral_tolerance: f64,
-) -> Result<AircraftModes, String> {
+) -> Result<AircraftModes, LinearizeError> {
     let mut map = DeformedMap {
         aircraft,
         inputs: *inputs,

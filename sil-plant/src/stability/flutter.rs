@@ -6,8 +6,27 @@
 //! bracketed on the speed grid, refined by bisection and interpolated linearly in Re s.
 
 use super::clamped_wing::{AeroWing, ClampedWingMap, SteadyWingLoads, WingState};
-use super::linearize::{LinearizeOptions, Mode, eigen_modes, linearize};
-use crate::beam::statics::{self, StaticSettings};
+use super::linearize::{LinearizeError, LinearizeOptions, Mode, eigen_modes, linearize};
+use crate::beam::statics::{self, StaticError, StaticSettings};
+
+/// Failure of a flutter analysis.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FlutterError {
+    /// The speed grid is empty or not increasing.
+    #[error("need 0 < speed-min < speed-max and steps >= 1")]
+    Grid,
+    /// The static-aeroelastic base state could not be found.
+    #[error("static-aeroelastic state at {speed_m_s} m/s: {source}")]
+    Static {
+        /// Airspeed (m/s).
+        speed_m_s: f64,
+        /// The static solver's failure.
+        source: StaticError,
+    },
+    /// The linearization or its eigen-decomposition failed.
+    #[error(transparent)]
+    Linearize(#[from] LinearizeError),
+}
 
 /// State the wing is linearized about.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -98,6 +117,19 @@ pub struct FlutterResult {
     pub divergence_speed_m_s: Option<f64>,
 }
 
+/// Progress of [`flutter_analysis_with_progress`], reported after every locus point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlutterProgress {
+    /// Grid speeds evaluated so far.
+    pub grid_done: usize,
+    /// Grid speeds in all (`steps + 1`).
+    pub grid_total: usize,
+    /// Bisection steps done so far (each crossing found takes `refine_steps`).
+    pub refine_done: usize,
+    /// Airspeed of the point just evaluated (m/s).
+    pub speed_m_s: f64,
+}
+
 /// |Im s| below this (relative to |s|, or absolute in rad/s) counts as a real eigenvalue.
 fn is_real(m: &Mode) -> bool {
     m.s.im.abs() <= 1e-6 * m.natural_frequency_rad_s().max(1.0)
@@ -116,14 +148,14 @@ pub fn modes_at(
     wing: &AeroWing,
     speed_m_s: f64,
     opts: &FlutterOptions,
-) -> Result<(Vec<(Mode, f64)>, f64), String> {
+) -> Result<(Vec<(Mode, f64)>, f64), FlutterError> {
     let mut w = wing.clone();
     w.set_wind_speed(speed_m_s);
     let mut base = WingState::undeformed(&w);
     if opts.about == About::Static {
         let loads = SteadyWingLoads { wing: &w.wing };
         let sol = statics::solve_static(&w.model, &loads, &StaticSettings::default())
-            .map_err(|e| format!("static-aeroelastic state at {speed_m_s} m/s: {e}"))?;
+            .map_err(|source| FlutterError::Static { speed_m_s, source })?;
         base.beam = sol.state;
     }
     let mut map = ClampedWingMap::new(&w, opts.h_s);
@@ -155,7 +187,7 @@ pub fn locus_point(
     wing: &AeroWing,
     speed_m_s: f64,
     opts: &FlutterOptions,
-) -> Result<LocusPoint, String> {
+) -> Result<LocusPoint, FlutterError> {
     let (modes, eq) = modes_at(wing, speed_m_s, opts)?;
     let mut osc = (f64::NEG_INFINITY, 0.0);
     let mut real_max = f64::NEG_INFINITY;
@@ -201,9 +233,11 @@ fn refine(
     mut lo: LocusPoint,
     mut hi: LocusPoint,
     g: fn(&LocusPoint) -> f64,
-) -> Result<(f64, LocusPoint, LocusPoint), String> {
+    evaluated: &mut dyn FnMut(f64),
+) -> Result<(f64, LocusPoint, LocusPoint), FlutterError> {
     for _ in 0..opts.refine_steps {
         let mid = locus_point(wing, 0.5 * (lo.speed_m_s + hi.speed_m_s), opts)?;
+        evaluated(mid.speed_m_s);
         if g(&mid) > 0.0 {
             hi = mid;
         } else {
@@ -216,16 +250,42 @@ fn refine(
 }
 
 /// Root locus on the speed grid with the flutter and divergence crossings.
-pub fn flutter_analysis(wing: &AeroWing, opts: &FlutterOptions) -> Result<FlutterResult, String> {
+pub fn flutter_analysis(
+    wing: &AeroWing,
+    opts: &FlutterOptions,
+) -> Result<FlutterResult, FlutterError> {
+    flutter_analysis_with_progress(wing, opts, &mut |_| {})
+}
+
+/// [`flutter_analysis`], calling `progress` after every locus point (grid and bisection).
+pub fn flutter_analysis_with_progress(
+    wing: &AeroWing,
+    opts: &FlutterOptions,
+    progress: &mut dyn FnMut(&FlutterProgress),
+) -> Result<FlutterResult, FlutterError> {
     if !(opts.speed_min_m_s > 0.0 && opts.speed_max_m_s > opts.speed_min_m_s && opts.steps > 0) {
-        return Err("need 0 < speed-min < speed-max and steps >= 1".into());
+        return Err(FlutterError::Grid);
     }
+    let mut state = FlutterProgress {
+        grid_done: 0,
+        grid_total: opts.steps + 1,
+        refine_done: 0,
+        speed_m_s: opts.speed_min_m_s,
+    };
     let mut points = Vec::with_capacity(opts.steps + 1);
     for k in 0..=opts.steps {
         let v = opts.speed_min_m_s
             + (opts.speed_max_m_s - opts.speed_min_m_s) * k as f64 / opts.steps as f64;
         points.push(locus_point(wing, v, opts)?);
+        state.grid_done = k + 1;
+        state.speed_m_s = v;
+        progress(&state);
     }
+    let mut evaluated = |v: f64| {
+        state.refine_done += 1;
+        state.speed_m_s = v;
+        progress(&state);
+    };
     let g_flutter: fn(&LocusPoint) -> f64 = |p| p.oscillatory_max_real.0;
     let g_div: fn(&LocusPoint) -> f64 = |p| p.real_max;
     let mut flutter = None;
@@ -238,6 +298,7 @@ pub fn flutter_analysis(wing: &AeroWing, opts: &FlutterOptions) -> Result<Flutte
                 points[k - 1].clone(),
                 points[k].clone(),
                 g_flutter,
+                &mut evaluated,
             )?;
             // Interpolate the unstable mode itself: at the lower bracket the least-damped
             // oscillatory mode may be another one (a neutral edgewise mode), so take the mode of
@@ -268,7 +329,14 @@ pub fn flutter_analysis(wing: &AeroWing, opts: &FlutterOptions) -> Result<Flutte
             flutter = Some((v, w));
         }
         if divergence.is_none() && g_div(&points[k - 1]) <= 0.0 && g_div(&points[k]) > 0.0 {
-            let (v, _, _) = refine(wing, opts, points[k - 1].clone(), points[k].clone(), g_div)?;
+            let (v, _, _) = refine(
+                wing,
+                opts,
+                points[k - 1].clone(),
+                points[k].clone(),
+                g_div,
+                &mut evaluated,
+            )?;
             divergence = Some(v);
         }
     }

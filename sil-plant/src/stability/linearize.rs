@@ -14,7 +14,45 @@
 //! `x⁺ = (I − hA/2)⁻¹ (I + hA/2) x`, whose eigenvalues are exactly `μ = (1 + sh/2)/(1 − sh/2)`;
 //! `ln μ / h` would be off by O(h²).
 
+use crate::beam::dynamics::StepError;
+use crate::flight::aircraft::Divergence;
 use nalgebra::Complex;
+
+/// Why one step of a [`StepMap`] failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StepFailure {
+    /// The beam's implicit step did not converge.
+    #[error(transparent)]
+    Beam(#[from] StepError),
+    /// The free-flying aircraft diverged.
+    #[error(transparent)]
+    Aircraft(#[from] Divergence),
+}
+
+/// Failure of a linearization or of its eigen-decomposition.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LinearizeError {
+    /// [`StepMap::scales`] gave a non-positive scale or the wrong number of them.
+    #[error("coordinate scales must be positive, one per coordinate")]
+    Scales,
+    /// The step from the base state failed.
+    #[error("step from the base state: {0}")]
+    BaseStep(#[source] StepFailure),
+    /// A step from a perturbed state failed.
+    #[error("step from a perturbed state (column {column}): {source}")]
+    PerturbedStep {
+        /// Column of the finite-difference Jacobian.
+        column: usize,
+        /// The step's failure.
+        source: StepFailure,
+    },
+    /// The SVD of the scaled constraint Jacobian did not converge.
+    #[error("SVD of the constraint Jacobian failed: {0:?}")]
+    ConstraintSvd(faer::linalg::svd::SvdError),
+    /// The dense eigen-decomposition did not converge.
+    #[error("eigen-decomposition failed: {0:?}")]
+    Eigen(faer::linalg::evd::EvdError),
+}
 
 /// A time stepper seen by the linearizer: state, local coordinates, and one step of fixed size.
 pub trait StepMap {
@@ -27,7 +65,7 @@ pub trait StepMap {
     /// `dx = x ⊖ base`, the inverse of [`Self::retract`] near `base`.
     fn local(&self, base: &Self::State, x: &Self::State, dx: &mut [f64]);
     /// Advances `state` by one step of [`Self::time_step_s`].
-    fn step(&mut self, state: &mut Self::State) -> Result<(), String>;
+    fn step(&mut self, state: &mut Self::State) -> Result<(), StepFailure>;
     /// Step size h (s) of [`Self::step`].
     fn time_step_s(&self) -> f64;
     /// Characteristic size of each coordinate (finite-difference steps are `ε` times these; the
@@ -106,15 +144,25 @@ pub fn linearize<M: StepMap>(
     map: &mut M,
     base: &M::State,
     opts: &LinearizeOptions,
-) -> Result<Linearization, String> {
+) -> Result<Linearization, LinearizeError> {
+    linearize_with_progress(map, base, opts, &mut |_, _| {})
+}
+
+/// [`linearize`], calling `progress(columns_done, columns)` after every column of the reduced
+/// matrix.
+pub fn linearize_with_progress<M: StepMap>(
+    map: &mut M,
+    base: &M::State,
+    opts: &LinearizeOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Linearization, LinearizeError> {
     let n = map.dim();
     let d = map.scales(base);
     if d.len() != n || d.iter().any(|x| !(x.is_finite() && *x > 0.0)) {
-        return Err("coordinate scales must be positive, one per coordinate".into());
+        return Err(LinearizeError::Scales);
     }
     let mut next0 = base.clone();
-    map.step(&mut next0)
-        .map_err(|e| format!("step from the base state: {e}"))?;
+    map.step(&mut next0).map_err(LinearizeError::BaseStep)?;
     let mut dx = vec![0.0; n];
     map.local(base, &next0, &mut dx);
     let equilibrium_step = dx
@@ -136,7 +184,7 @@ pub fn linearize<M: StepMap>(
             }
             map.retract(base, &dx, &mut xp);
             map.step(&mut xp)
-                .map_err(|e| format!("step from a perturbed state (column {j}): {e}"))?;
+                .map_err(|source| LinearizeError::PerturbedStep { column: j, source })?;
             map.local(&next0, &xp, col);
         }
         for k in 0..n {
@@ -145,6 +193,7 @@ pub fn linearize<M: StepMap>(
         for (i, ti) in basis.iter().enumerate() {
             a[i][j] = ti.iter().zip(&col_p).map(|(x, y)| x * y).sum();
         }
+        progress(j + 1, m);
     }
     Ok(Linearization {
         h_s: map.time_step_s(),
@@ -164,7 +213,7 @@ fn consistent_basis<M: StepMap>(
     base: &M::State,
     d: &[f64],
     tol: f64,
-) -> Result<(Vec<Vec<f64>>, usize), String> {
+) -> Result<(Vec<Vec<f64>>, usize), LinearizeError> {
     let n = d.len();
     let nc = map.n_constraints();
     if nc == 0 {
@@ -177,9 +226,7 @@ fn consistent_basis<M: StepMap>(
     map.constraint_jacobian(base, &mut g);
     // Full SVD of (G D)ᵀ (n × nc): its left singular vectors beyond the rank span null(G D).
     let gt = faer::Mat::<f64>::from_fn(n, nc, |i, c| g[c * n + i] * d[i]);
-    let svd = gt
-        .svd()
-        .map_err(|e| format!("SVD of the constraint Jacobian failed: {e:?}"))?;
+    let svd = gt.svd().map_err(LinearizeError::ConstraintSvd)?;
     let s = svd.S().column_vector();
     let smax = (0..s.nrows()).map(|i| s[i]).fold(0.0f64, f64::max);
     let rank = (0..s.nrows()).filter(|&i| s[i] > tol * smax).count();
@@ -235,7 +282,7 @@ pub fn cayley(s: Complex<f64>, h_s: f64) -> Complex<f64> {
 
 /// Dense eigen-decomposition of the reduced map (faer, single-threaded) with continuous-time
 /// eigenvalues, physical eigenvectors and residuals, sorted by ascending |s|.
-pub fn eigen_modes(lin: &Linearization) -> Result<Vec<Mode>, String> {
+pub fn eigen_modes(lin: &Linearization) -> Result<Vec<Mode>, LinearizeError> {
     faer::set_global_parallelism(faer::Par::Seq);
     let m = lin.a.len();
     let n = lin.scales.len();
@@ -246,9 +293,7 @@ pub fn eigen_modes(lin: &Linearization) -> Result<Vec<Mode>, String> {
         .sum::<f64>()
         .sqrt()
         .max(1e-300);
-    let evd = a
-        .eigen()
-        .map_err(|e| format!("eigen-decomposition failed: {e:?}"))?;
+    let evd = a.eigen().map_err(LinearizeError::Eigen)?;
     let u = evd.U();
     let sv = evd.S().column_vector();
     let mut modes = Vec::with_capacity(m);
