@@ -6,8 +6,13 @@
 pub mod aeroelastic;
 pub mod campaign;
 pub mod faults;
+pub mod input_errors;
+pub mod interrupt;
+pub mod limits;
 pub mod link;
+pub mod numfmt;
 pub mod onboard;
+pub mod output;
 pub mod pil;
 pub mod plant;
 pub mod plots;

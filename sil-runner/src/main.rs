@@ -1,31 +1,32 @@
 //! `sil-runner`: software-in-the-loop orchestration of the flight-control stack.
 //!
-//! * `sil-runner check SCENARIO...` validates scenario files.
+//! * `sil-runner check SCENARIO... [options]` validates scenario files and everything `run`
+//!   would set up with the same options.
 //! * `sil-runner run SCENARIO [--out DIR] [--mode inprocess|lockstep|realtime]
 //!   [--plant standin|aeroelastic]` flies one scenario in the scenario's `mode` and against its
 //!   `plant` unless the options say otherwise (docs/scenarios.md; the default plant is
 //!   `sil_runner::scenario::DEFAULT_PLANT`), and writes CSVs, `summary.json` and SVG plots
 //!   (docs/sil.md). Lockstep and realtime re-execute this binary as `sil-runner plant` and
-//!   `sil-runner fcs` (two processes over iceoryx2). Exit code 0 for `completed` and `saturated`, 1 for `diverged`, 2 for bad input,
-//!   3 for `process_failed`, 130 for `interrupted`.
+//!   `sil-runner fcs` (two processes over iceoryx2). Exit codes: `sil_runner::summary::EXIT_*`
+//!   (`sil-runner --help`).
 //! * `sil-runner plant|fcs --run-id ID --config DIR/run.json`: the two child processes
 //!   (started by `run`; by hand as described in docs/sil.md).
 
 use clap::{Parser, Subcommand, ValueEnum};
+use sil_runner::limits::{self, OptionError};
+use sil_runner::numfmt::{approx, time_s};
 use sil_runner::pil::Board;
-use sil_runner::run::{Outcome, Precision, RunError, RunOptions, run_scenario};
+use sil_runner::run::{Precision, RunError, RunOptions, run_scenario};
 use sil_runner::scenario::{Mode, PlantKind, Scenario};
-use std::path::PathBuf;
+use sil_runner::summary::{EXIT_BAD_INPUT, EXIT_CODE_HELP, EXIT_OK};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Parser)]
 #[command(
     name = "sil-runner",
     about = "SIL orchestration for the flexible-flying-wing flight-control stack",
-    after_help = "Exit status of run and check: 0 completed or saturated (check: every file \
-                  valid); 1 diverged; 2 bad input (scenario, vehicle, options; the key path is \
-                  printed) or an output error; 3 a process failed; 130 interrupted. campaign: 0 \
-                  when every run matches its expectation (docs/campaigns.md)."
+    after_help = EXIT_CODE_HELP
 )]
 struct Cli {
     #[command(subcommand)]
@@ -51,54 +52,118 @@ enum CliPrecision {
     F64,
 }
 
+/// The options of a flight, shared by `run` and `check` (ranges: `sil_runner::limits`, checked
+/// after parsing, so a negative or non-finite value gets a message naming its range; numbers
+/// may be negative on the command line for that reason).
+#[derive(clap::Args)]
+struct FlightArgs {
+    /// Pacing mode (default: the scenario's `mode`, itself lockstep by default).
+    #[arg(long, value_enum)]
+    mode: Option<Mode>,
+    /// Override the scenario's end time (s): a whole number of control periods, at most one
+    /// day.
+    #[arg(long, allow_negative_numbers = true, value_name = "S")]
+    end_time_s: Option<f64>,
+    /// RK4 sub-steps of the plant per control interval (1 to 64).
+    #[arg(long, default_value_t = limits::DEFAULT_SUBSTEPS as i64, allow_negative_numbers = true)]
+    substeps: i64,
+    /// Controller precision.
+    #[arg(long, value_enum, default_value_t = CliPrecision::F32)]
+    precision: CliPrecision,
+    /// Plant: the stand-in rigid model or the aeroelastic wing (default: the scenario's
+    /// `plant`, itself `aeroelastic` by default).
+    #[arg(long, value_enum)]
+    plant: Option<CliPlant>,
+    /// Lockstep wall-clock deadlock guard per answer (s, 0.1 to 3600); only breaks deadlocks.
+    #[arg(long, default_value_t = limits::DEFAULT_DEADLOCK_GUARD_S, allow_negative_numbers = true)]
+    deadlock_guard_s: f64,
+    /// Control periods without an answer before the plant applies its failsafe command (1 to
+    /// 100000).
+    #[arg(long, default_value_t = i64::from(limits::DEFAULT_FAILSAFE_AFTER_PERIODS), allow_negative_numbers = true)]
+    failsafe_after_periods: i64,
+    /// Simulated seconds flown after losing the flight software before stopping (more than 0,
+    /// at most 3600).
+    #[arg(long, default_value_t = limits::DEFAULT_POST_FAILURE_S, allow_negative_numbers = true)]
+    post_failure_s: f64,
+}
+
+impl FlightArgs {
+    /// The run options for `scenario` into `out`, or every option out of range
+    /// (`sil_runner::limits`, the checks `run_scenario` itself makes).
+    fn options(&self, out: &Path, scenario: &Scenario) -> Result<RunOptions, Vec<OptionError>> {
+        let mut o = RunOptions::for_scenario(out, scenario);
+        let mut errors = Vec::new();
+        if let Some(m) = self.mode {
+            o.mode = m;
+        }
+        if let Some(p) = self.plant {
+            o.plant = match p {
+                CliPlant::Standin => PlantKind::Standin,
+                CliPlant::Aeroelastic => PlantKind::Aeroelastic,
+            };
+        }
+        o.precision = match self.precision {
+            CliPrecision::F32 => Precision::F32,
+            CliPrecision::F64 => Precision::F64,
+        };
+        o.end_time_s = self.end_time_s;
+        o.deadlock_guard_s = self.deadlock_guard_s;
+        o.post_failure_s = self.post_failure_s;
+        // The integer options are converted through their range checks (a negative count has
+        // no RunOptions value); the rest is checked on the options themselves.
+        match limits::substeps(self.substeps) {
+            Ok(n) => o.substeps = n,
+            Err(message) => errors.push(OptionError {
+                option: "--substeps",
+                message,
+            }),
+        }
+        match limits::failsafe_after_periods(self.failsafe_after_periods) {
+            Ok(n) => o.failsafe_after_periods = n,
+            Err(message) => errors.push(OptionError {
+                option: "--failsafe-after-periods",
+                message,
+            }),
+        }
+        errors.extend(limits::option_errors(&o, scenario));
+        if errors.is_empty() {
+            Ok(o)
+        } else {
+            Err(errors)
+        }
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
-    /// Parse and validate scenario files; every problem is reported with its key path.
+    /// Validate scenario files and what `run` would set up with the same options (vehicle,
+    /// parameter set, trim, mission, controller); every problem is reported with its key path
+    /// or option.
     Check {
         /// Scenario files.
         #[arg(required = true)]
         scenarios: Vec<PathBuf>,
+        #[command(flatten)]
+        flight: FlightArgs,
     },
     /// Fly one scenario (mode and plant: the options if given, else the scenario's keys).
     Run {
         /// Scenario file.
         scenario: PathBuf,
-        /// Output directory (default `runs/<scenario name>`).
+        /// Output directory (default `runs/<scenario name>`); locked for the run, the previous
+        /// run's files in it are replaced.
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Pacing mode (default: the scenario's `mode`, itself lockstep by default).
-        #[arg(long, value_enum)]
-        mode: Option<Mode>,
-        /// Override the scenario's end time (s).
-        #[arg(long)]
-        end_time_s: Option<f64>,
-        /// RK4 sub-steps of the plant per control interval.
-        #[arg(long, default_value_t = 4)]
-        substeps: usize,
-        /// Controller precision.
-        #[arg(long, value_enum, default_value_t = CliPrecision::F32)]
-        precision: CliPrecision,
+        #[command(flatten)]
+        flight: FlightArgs,
         /// Do not write the SVG plots.
         #[arg(long)]
         no_plots: bool,
-        /// Plant: the stand-in rigid model or the aeroelastic wing (default: the scenario's
-        /// `plant`, itself `aeroelastic` by default).
-        #[arg(long, value_enum)]
-        plant: Option<CliPlant>,
         /// TEST ONLY: inject a fault, KIND=SEQ[:MS] (repeatable): drop-frame, duplicate-frame,
         /// duplicate-command, drop-command, delay=SEQ:MS, hang, kill, kill-plant (docs/sil.md
         /// "Faults").
         #[arg(long, value_name = "KIND=SEQ")]
         inject: Vec<String>,
-        /// Lockstep wall-clock deadlock guard per answer (s); only breaks deadlocks.
-        #[arg(long, default_value_t = 30.0)]
-        deadlock_guard_s: f64,
-        /// Control periods without an answer before the plant applies its failsafe command.
-        #[arg(long, default_value_t = 10)]
-        failsafe_after_periods: u32,
-        /// Simulated seconds flown after losing the flight software before stopping.
-        #[arg(long, default_value_t = 5.0)]
-        post_failure_s: f64,
         /// PIL (`--mode pil`): the emulated board.
         #[arg(long, value_enum, default_value_t = Board::default())]
         board: Board,
@@ -132,6 +197,145 @@ enum Command {
     Campaign(sil_runner::campaign::CampaignArgs),
 }
 
+/// Print every option error (`--option: message`, with the scenario file they were checked
+/// against).
+fn print_option_errors(file: &Path, errors: &[OptionError]) {
+    for e in errors {
+        eprintln!("{e} (for {})", file.display());
+    }
+}
+
+fn check(scenarios: &[PathBuf], flight: &FlightArgs) -> ExitCode {
+    let mut failed = false;
+    for path in scenarios {
+        let s = match Scenario::load(path) {
+            Ok(s) => s,
+            Err(e) => {
+                failed = true;
+                eprint!("{e}");
+                continue;
+            }
+        };
+        let options = match flight.options(&std::env::temp_dir(), &s) {
+            Ok(o) => o,
+            Err(errors) => {
+                failed = true;
+                print_option_errors(path, &errors);
+                continue;
+            }
+        };
+        match sil_runner::run::check_setup(&s, &options) {
+            Ok(()) => println!(
+                "{}: ok — {} (plant {}, mode {}, {} s)",
+                path.display(),
+                s.title,
+                sil_runner::run::plant_identity(options.plant, s.structure).0,
+                options.mode.key(),
+                time_s(options.end_time_s.unwrap_or(s.end_time_s))
+            ),
+            Err(e) => {
+                failed = true;
+                eprintln!("{}: {e}", path.display());
+            }
+        }
+    }
+    // Bad input, as `run` reports the same file.
+    ExitCode::from(if failed { EXIT_BAD_INPUT } else { EXIT_OK })
+}
+
+struct RunArgs {
+    scenario: PathBuf,
+    out: Option<PathBuf>,
+    flight: FlightArgs,
+    no_plots: bool,
+    inject: Vec<String>,
+    board: Board,
+    firmware: Option<PathBuf>,
+}
+
+fn run(a: RunArgs) -> ExitCode {
+    // From here on a Ctrl-C or SIGTERM ends the run with outcome `interrupted`, in any phase.
+    sil_runner::interrupt::install();
+    let s = match Scenario::load(&a.scenario) {
+        Ok(s) => s,
+        Err(e) => {
+            eprint!("{e}");
+            return ExitCode::from(EXIT_BAD_INPUT);
+        }
+    };
+    let name = a
+        .scenario
+        .file_stem()
+        .map_or_else(|| "run".to_string(), |n| n.to_string_lossy().into_owned());
+    let out = a.out.unwrap_or_else(|| PathBuf::from("runs").join(&name));
+    let mut options = match a.flight.options(&out, &s) {
+        Ok(o) => o,
+        Err(errors) => {
+            print_option_errors(&a.scenario, &errors);
+            return ExitCode::from(EXIT_BAD_INPUT);
+        }
+    };
+    options.board = a.board;
+    options.firmware = a.firmware;
+    options.plots = !a.no_plots;
+    for spec in &a.inject {
+        if let Err(e) = options.faults.add(spec) {
+            eprintln!("--inject: {e}");
+            return ExitCode::from(EXIT_BAD_INPUT);
+        }
+    }
+    match run_scenario(&s, &name, &options) {
+        Ok(summary) => {
+            println!(
+                "{name}: {} — {} (sim {} s in {:.2} s wall, {}x real time)",
+                summary.outcome.key(),
+                summary.reason,
+                time_s(summary.sim_time_s),
+                summary.wall_time_s,
+                approx(summary.real_time_factor.round())
+            );
+            println!("  plant: {}; mode: {}", summary.plant, summary.mode);
+            let metres =
+                |x: Option<f64>| x.map_or("n/a".to_string(), |v| format!("{} m", approx(v)));
+            println!(
+                "  altitude error: final {}, max |.| {}{}",
+                metres(summary.final_altitude_error_m),
+                metres(summary.max_abs_altitude_error_m),
+                summary.final_delta_r_m.map_or(String::new(), |d| format!(
+                    "; final delta R {} m",
+                    approx(d)
+                ))
+            );
+            let step = summary.controller_step_us.map_or("n/a".to_string(), |p| {
+                format!(
+                    "p50 {:.1} us, p99 {:.1} us, max {:.1} us",
+                    p.p50, p.p99, p.max
+                )
+            });
+            println!("  controller step: {step}; outputs in {}", out.display());
+            if let Some(p) = &summary.processes {
+                println!(
+                    "  processes: plant {}, fcs {}; ipc round trip p50 {}",
+                    p.plant.status,
+                    p.fcs.status,
+                    summary
+                        .ipc_round_trip_us
+                        .map_or("n/a".to_string(), |r| format!("{:.1} us", r.p50))
+                );
+            }
+            ExitCode::from(summary.outcome.exit_code())
+        }
+        Err(e) => {
+            match &e {
+                // An output problem names the directory or file, not the scenario.
+                RunError::Output(o) => eprintln!("{name}: io_error: {o}"),
+                _ => eprintln!("{}: {e}", a.scenario.display()),
+            }
+            ExitCode::from(e.exit_code())
+        }
+    }
+}
+
 fn main() -> ExitCode {
     // A closed stdout (`sil-runner run … | head -1`) ends the process quietly, as for any CLI,
     // instead of a panic in `println!`; the runner prints only after it has cleaned up.
@@ -147,7 +351,7 @@ fn main() -> ExitCode {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => {
                     eprintln!("plant: {e}");
-                    ExitCode::from(2)
+                    ExitCode::from(e.exit_code())
                 }
             }
         }
@@ -162,144 +366,23 @@ fn main() -> ExitCode {
                 ExitCode::from(1)
             }
         },
-        Command::Check { scenarios } => {
-            let mut failed = false;
-            for path in &scenarios {
-                match Scenario::load(path) {
-                    Ok(s) => match sil_runner::run::check_setup(&s) {
-                        Ok(()) => println!(
-                            "{}: ok — {} (plant {}, mode {}, {} s)",
-                            path.display(),
-                            s.title,
-                            sil_runner::run::plant_identity(s.plant, s.structure).0,
-                            s.mode.key(),
-                            s.end_time_s
-                        ),
-                        Err(e) => {
-                            failed = true;
-                            eprintln!("{}: {e}", path.display());
-                        }
-                    },
-                    Err(e) => {
-                        failed = true;
-                        eprint!("{e}");
-                    }
-                }
-            }
-            if failed {
-                // Bad input, as `run` reports the same file.
-                ExitCode::from(2)
-            } else {
-                ExitCode::SUCCESS
-            }
-        }
+        Command::Check { scenarios, flight } => check(&scenarios, &flight),
         Command::Run {
             scenario,
             out,
-            mode,
-            end_time_s,
-            substeps,
-            precision,
+            flight,
             no_plots,
-            plant,
             inject,
-            deadlock_guard_s,
-            failsafe_after_periods,
-            post_failure_s,
             board,
             firmware,
-        } => {
-            let s = match Scenario::load(&scenario) {
-                Ok(s) => s,
-                Err(e) => {
-                    eprint!("{e}");
-                    return ExitCode::from(2);
-                }
-            };
-            let name = scenario
-                .file_stem()
-                .map_or_else(|| "run".to_string(), |n| n.to_string_lossy().into_owned());
-            let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&name));
-            let mut options = RunOptions::for_scenario(&out, &s);
-            if let Some(m) = mode {
-                options.mode = m;
-            }
-            options.board = board;
-            options.firmware = firmware;
-            options.end_time_s = end_time_s;
-            options.substeps = substeps.max(1);
-            options.precision = match precision {
-                CliPrecision::F32 => Precision::F32,
-                CliPrecision::F64 => Precision::F64,
-            };
-            options.plots = !no_plots;
-            if let Some(p) = plant {
-                options.plant = match p {
-                    CliPlant::Standin => PlantKind::Standin,
-                    CliPlant::Aeroelastic => PlantKind::Aeroelastic,
-                };
-            }
-            for spec in &inject {
-                if let Err(e) = options.faults.add(spec) {
-                    eprintln!("--inject: {e}");
-                    return ExitCode::from(2);
-                }
-            }
-            options.deadlock_guard_s = deadlock_guard_s;
-            options.failsafe_after_periods = failsafe_after_periods;
-            options.post_failure_s = post_failure_s;
-            match run_scenario(&s, &name, &options) {
-                Ok(summary) => {
-                    println!(
-                        "{name}: {:?} — {} (sim {:.1} s in {:.2} s wall, {:.0}x real time)",
-                        summary.outcome,
-                        summary.reason,
-                        summary.sim_time_s,
-                        summary.wall_time_s,
-                        summary.real_time_factor
-                    );
-                    println!("  plant: {}; mode: {}", summary.plant, summary.mode);
-                    let metres =
-                        |x: Option<f64>| x.map_or("n/a".to_string(), |v| format!("{v:.4} m"));
-                    println!(
-                        "  altitude error: final {}, max |.| {}{}",
-                        metres(summary.final_altitude_error_m),
-                        metres(summary.max_abs_altitude_error_m),
-                        summary
-                            .final_delta_r_m
-                            .map_or(String::new(), |d| format!("; final delta R {d:.3} m"))
-                    );
-                    let step = summary.controller_step_us.map_or("n/a".to_string(), |p| {
-                        format!(
-                            "p50 {:.1} us, p99 {:.1} us, max {:.1} us",
-                            p.p50, p.p99, p.max
-                        )
-                    });
-                    println!("  controller step: {step}; outputs in {}", out.display());
-                    if let Some(p) = &summary.processes {
-                        println!(
-                            "  processes: plant {}, fcs {}; ipc round trip p50 {:.1} us",
-                            p.plant.status,
-                            p.fcs.status,
-                            summary.ipc_round_trip_us.map_or(0.0, |r| r.p50)
-                        );
-                    }
-                    match summary.outcome {
-                        Outcome::Completed | Outcome::Saturated => ExitCode::SUCCESS,
-                        Outcome::Diverged => ExitCode::from(1),
-                        Outcome::ProcessFailed => ExitCode::from(3),
-                        Outcome::Interrupted => ExitCode::from(130),
-                    }
-                }
-                Err(e @ RunError::Io(_)) => {
-                    eprintln!("{}: {e}", scenario.display());
-                    ExitCode::from(2)
-                }
-                Err(e) => {
-                    eprintln!("{}: {e}", scenario.display());
-                    ExitCode::from(2)
-                }
-            }
-        }
+        } => run(RunArgs {
+            scenario,
+            out,
+            flight,
+            no_plots,
+            inject,
+            board,
+            firmware,
+        }),
     }
 }

@@ -200,7 +200,8 @@ pub fn run(scenario: &Scenario, name: &str, options: &RunOptions) -> Result<Summ
     let faults = check_faults(&options.faults)?;
     let mut prep = crate::run::prepare(scenario, options)?;
     let firmware = firmware_for(options.board, options.firmware.as_deref())?;
-    let guard = std::time::Duration::from_secs_f64(options.deadlock_guard_s.max(0.01));
+    let _out = crate::run::claim_output(scenario, name, options)?;
+    let guard = std::time::Duration::from_secs_f64(options.deadlock_guard_s);
     let mut link = PilLink::start(
         options.board,
         &firmware,
@@ -372,8 +373,9 @@ impl PilLink {
         faults: FcsFaults,
     ) -> Result<Self, RunError> {
         let qemu = qemu_binary()?;
-        std::fs::create_dir_all(out_dir)?;
-        let log = std::fs::File::create(out_dir.join("qemu.log"))?;
+        let log_path = out_dir.join("qemu.log");
+        let log = std::fs::File::create(&log_path)
+            .map_err(|e| crate::output::OutputError::new(&log_path, "cannot create", &e))?;
         let mut command = Command::new(&qemu);
         // Its own process group, so a Ctrl-C meant for the runner does not kill the board
         // mid-step; and killed with the runner, so nothing outlives a killed runner.

@@ -1,13 +1,18 @@
 //! CSV recorder: `truth.csv`, `commands.csv`, `telemetry.csv`, `sensors.csv`, one row per
-//! control step, each flushed as it is written (a diverging run keeps every row up to the last
-//! good step). Only simulated quantities are written (no wall-clock values), so the same
-//! scenario gives byte-identical files. Numbers use Rust's shortest round-trip formatting.
+//! control step, each row written with one `write` as soon as it is complete (a diverging run
+//! keeps every row up to the last good step). A failed write (disk full, file too large) is
+//! rolled back: every file is cut back to where it stood before the step, so the four files
+//! always hold the same number of whole rows, and the recorder refuses further rows. Only
+//! simulated quantities are written (no wall-clock values), so the same scenario gives
+//! byte-identical files. Numbers use the shortest round-trip text ([`crate::numfmt::exact`]).
 
+use crate::numfmt::exact;
+use crate::output::OutputError;
 use crate::plant::Truth;
 use hal::{ActuatorCommand, ControllerMode, SensorFrame, Telemetry};
 use std::fs::File;
-use std::io::{BufWriter, Write};
-use std::path::Path;
+use std::io::{Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
 
 /// Column names (with units) of `truth.csv`.
 pub fn truth_header() -> Vec<String> {
@@ -184,22 +189,54 @@ pub struct TruthExtra {
     pub delta_r_m: Option<f64>,
 }
 
+/// One CSV file and the length of its whole rows.
+struct CsvFile {
+    file: File,
+    path: PathBuf,
+    /// Bytes of whole rows written (the header included).
+    len: u64,
+}
+
+impl CsvFile {
+    fn create(dir: &Path, name: &str, header: &[String]) -> Result<Self, OutputError> {
+        let path = dir.join(name);
+        let file = File::create(&path).map_err(|e| OutputError::new(&path, "cannot create", &e))?;
+        let mut f = Self { file, path, len: 0 };
+        let mut line = header.join(",");
+        line.push('\n');
+        f.append(&line)?;
+        Ok(f)
+    }
+
+    /// Append one whole line (one `write` in practice; `write_all` finishes a short one).
+    fn append(&mut self, line: &str) -> Result<(), OutputError> {
+        self.file
+            .write_all(line.as_bytes())
+            .map_err(|e| OutputError::new(&self.path, "cannot write", &e))?;
+        self.len += line.len() as u64;
+        Ok(())
+    }
+
+    /// Cut the file back to `len` bytes (a row cut short by a failed write is removed).
+    fn truncate(&mut self, len: u64) {
+        if self.file.set_len(len).is_ok() && self.file.seek(SeekFrom::Start(len)).is_ok() {
+            self.len = len;
+        }
+    }
+}
+
 /// Writes the four CSV files.
 pub struct Recorder {
-    truth: BufWriter<File>,
-    commands: BufWriter<File>,
-    telemetry: BufWriter<File>,
-    sensors: BufWriter<File>,
+    /// truth, commands, telemetry, sensors.
+    files: [CsvFile; 4],
     /// Strain stations logged per row.
     stations: usize,
     line: String,
-}
-
-fn open(dir: &Path, name: &str, header: &[String]) -> std::io::Result<BufWriter<File>> {
-    let mut w = BufWriter::new(File::create(dir.join(name))?);
-    writeln!(w, "{}", header.join(","))?;
-    w.flush()?;
-    Ok(w)
+    /// The first failed write; no row is written after it.
+    failed: bool,
+    /// Whole rows in each file, and the time of the last one.
+    rows: u64,
+    last_time_s: Option<f64>,
 }
 
 /// Append `x` and a comma to `s`.
@@ -208,32 +245,45 @@ fn push<T: std::fmt::Display>(s: &mut String, x: T) {
     let _ = write!(s, "{x},");
 }
 
+/// Append a number ([`exact`]) and a comma to `s`.
+fn num<T: std::fmt::Display + std::fmt::LowerExp + Into<f64> + Copy>(s: &mut String, x: T) {
+    s.push_str(&exact(x));
+    s.push(',');
+}
+
 impl Recorder {
     /// Create (truncate) the four files in `dir` and write their header rows; the sensor log
     /// has the curvatures of `stations` strain stations.
-    pub fn create(dir: &Path, stations: usize) -> std::io::Result<Self> {
+    pub fn create(dir: &Path, stations: usize) -> Result<Self, OutputError> {
         Ok(Self {
-            truth: open(dir, "truth.csv", &truth_header())?,
-            commands: open(dir, "commands.csv", &commands_header())?,
-            telemetry: open(dir, "telemetry.csv", &telemetry_header())?,
-            sensors: open(dir, "sensors.csv", &sensors_header(stations))?,
+            files: [
+                CsvFile::create(dir, "truth.csv", &truth_header())?,
+                CsvFile::create(dir, "commands.csv", &commands_header())?,
+                CsvFile::create(dir, "telemetry.csv", &telemetry_header())?,
+                CsvFile::create(dir, "sensors.csv", &sensors_header(stations))?,
+            ],
             stations,
             line: String::with_capacity(4096),
+            failed: false,
+            rows: 0,
+            last_time_s: None,
         })
     }
 
-    fn emit(line: &mut String, w: &mut BufWriter<File>) -> std::io::Result<()> {
-        if line.ends_with(',') {
-            line.pop();
+    /// Write the row in `line` (its last comma replaced by a newline) to file `k`.
+    fn emit(&mut self, k: usize) -> Result<(), OutputError> {
+        if self.line.ends_with(',') {
+            self.line.pop();
         }
-        line.push('\n');
-        w.write_all(line.as_bytes())?;
-        w.flush()?;
-        line.clear();
-        Ok(())
+        self.line.push('\n');
+        let r = self.files[k].append(&self.line);
+        self.line.clear();
+        r
     }
 
-    /// One row of each file for the step at `t`.
+    /// One row of each file for the step at `t`. On a failed write every file is cut back to
+    /// its length before this step and the error (naming the file) is returned; every later
+    /// call fails at once.
     pub fn row(
         &mut self,
         t: &Truth,
@@ -241,11 +291,52 @@ impl Recorder {
         frame: &SensorFrame,
         cmd: &ActuatorCommand,
         tel: &Telemetry,
-    ) -> std::io::Result<()> {
+    ) -> Result<(), OutputError> {
+        if self.failed {
+            return Err(OutputError {
+                path: self.files[0].path.clone(),
+                message: "the recorder stopped after a failed write".into(),
+            });
+        }
+        let before = self.files.each_ref().map(|f| f.len);
+        let r = self.write_rows(t, extra, frame, cmd, tel);
+        if r.is_ok() {
+            self.rows += 1;
+            self.last_time_s = Some(t.time_s);
+        } else {
+            self.failed = true;
+            self.line.clear();
+            for (f, len) in self.files.iter_mut().zip(before) {
+                f.truncate(len);
+            }
+        }
+        r
+    }
+
+    /// What the files hold, for a reason text: `12 whole rows (t = 0 … 0.55 s)`.
+    pub fn extent(&self) -> String {
+        match self.last_time_s {
+            Some(t) => format!(
+                "{} whole rows (t = 0 … {} s)",
+                self.rows,
+                crate::numfmt::time_s(t)
+            ),
+            None => "no row (headers only)".into(),
+        }
+    }
+
+    fn write_rows(
+        &mut self,
+        t: &Truth,
+        extra: &TruthExtra,
+        frame: &SensorFrame,
+        cmd: &ActuatorCommand,
+        tel: &Telemetry,
+    ) -> Result<(), OutputError> {
         let time_s = t.time_s;
         // truth.csv
         let l = &mut self.line;
-        push(l, time_s);
+        num(l, time_s);
         for v in t
             .cg_position_i_m
             .iter()
@@ -255,46 +346,48 @@ impl Recorder {
             .chain(t.cg_velocity_ma_m_s.iter())
             .chain(t.omega_ma_rad_s.iter())
         {
-            push(l, v);
+            num(l, *v);
         }
-        push(l, t.airspeed_m_s);
-        push(l, t.alpha_rad);
-        push(l, t.mass_kg);
-        push(l, extra.altitude_cmd_m);
-        push(l, extra.altitude_error_m);
+        num(l, t.airspeed_m_s);
+        num(l, t.alpha_rad);
+        num(l, t.mass_kg);
+        num(l, extra.altitude_cmd_m);
+        num(l, extra.altitude_error_m);
         match extra.delta_r_m {
-            Some(d) => push(l, d),
+            Some(d) => num(l, d),
             None => l.push(','),
         }
-        Self::emit(l, &mut self.truth)?;
+        self.emit(0)?;
 
         // commands.csv
-        push(l, time_s);
+        let l = &mut self.line;
+        num(l, time_s);
         push(l, cmd.answers_seq);
         push(l, mode_name(cmd.mode));
         push(l, cmd.flags);
         for x in cmd.thrust_n {
-            push(l, x);
+            num(l, x);
         }
-        push(l, cmd.flap_left_rad);
-        push(l, cmd.flap_right_rad);
+        num(l, cmd.flap_left_rad);
+        num(l, cmd.flap_right_rad);
         let (mean, delta) = thrust_mean_delta(&cmd.thrust_n);
-        push(l, mean);
-        push(l, delta);
+        num(l, mean);
+        num(l, delta);
         let (fl, fr) = (f64::from(cmd.flap_left_rad), f64::from(cmd.flap_right_rad));
-        push(l, 0.5 * (fl + fr));
-        push(l, 0.5 * (fr - fl));
-        Self::emit(l, &mut self.commands)?;
+        num(l, 0.5 * (fl + fr));
+        num(l, 0.5 * (fr - fl));
+        self.emit(1)?;
 
         // telemetry.csv
-        push(l, time_s);
+        let l = &mut self.line;
+        num(l, time_s);
         push(l, tel.answers_seq);
         push(l, tel.mission_id);
         push(l, mode_name(tel.mode));
         push(l, tel.command_flags);
         push(l, tel.unhealthy_channels);
         for v in tel.cg_position_i_m {
-            push(l, v);
+            num(l, v);
         }
         for v in tel
             .cg_velocity_i_m_s
@@ -302,14 +395,14 @@ impl Recorder {
             .chain(tel.euler_mi_rad.iter())
             .chain(tel.omega_ma_rad_s.iter())
         {
-            push(l, v);
+            num(l, *v);
         }
-        push(l, tel.mass_kg);
-        push(l, tel.lateral_accel_cmd_m_s2);
-        push(l, tel.eta_rad);
-        push(l, tel.chi_rad);
-        push(l, tel.gamma_cmd_rad);
-        push(l, tel.cross_track_m);
+        num(l, tel.mass_kg);
+        num(l, tel.lateral_accel_cmd_m_s2);
+        num(l, tel.eta_rad);
+        num(l, tel.chi_rad);
+        num(l, tel.gamma_cmd_rad);
+        num(l, tel.cross_track_m);
         for v in tel
             .euler_cmd_rad
             .iter()
@@ -317,18 +410,19 @@ impl Recorder {
             .chain(tel.omega_cmd_ma_rad_s.iter())
             .chain(tel.omega_dot_cmd_ma_rad_s2.iter())
         {
-            push(l, v);
+            num(l, *v);
         }
-        push(l, tel.thrust_common_n);
-        push(l, tel.delta_thrust_n);
-        push(l, tel.elevator_rad);
-        push(l, tel.aileron_rad);
+        num(l, tel.thrust_common_n);
+        num(l, tel.delta_thrust_n);
+        num(l, tel.elevator_rad);
+        num(l, tel.aileron_rad);
         push(l, tel.newton_iterations);
-        push(l, tel.newton_residual_n);
-        Self::emit(l, &mut self.telemetry)?;
+        num(l, tel.newton_residual_n);
+        self.emit(2)?;
 
         // sensors.csv
-        push(l, time_s);
+        let l = &mut self.line;
+        num(l, time_s);
         push(l, frame.seq);
         push(l, frame.valid);
         for v in frame
@@ -338,23 +432,23 @@ impl Recorder {
             .chain(frame.imu.specific_force_r_m_s2.iter())
             .chain(frame.imu.attitude_q_ir.iter())
         {
-            push(l, v);
+            num(l, *v);
         }
         for v in frame.gnss.position_i_m {
-            push(l, v);
+            num(l, v);
         }
         for v in frame.gnss.velocity_i_m_s {
-            push(l, v);
+            num(l, v);
         }
-        push(l, frame.air.airspeed_m_s);
-        push(l, frame.air.alpha_rad);
-        push(l, frame.air.beta_rad);
+        num(l, frame.air.airspeed_m_s);
+        num(l, frame.air.alpha_rad);
+        num(l, frame.air.beta_rad);
         for k in frame.strain.curvature_b_per_m.iter().take(self.stations) {
             for v in k {
-                push(l, v);
+                num(l, *v);
             }
         }
-        Self::emit(l, &mut self.sensors)
+        self.emit(3)
     }
 }
 

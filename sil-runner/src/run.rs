@@ -21,6 +21,8 @@
 
 use crate::faults::Faults;
 use crate::link::{Answer, ControllerLink, InprocessLink, TruthSample};
+use crate::numfmt::{approx, exact, time_s};
+use crate::output::OutputError;
 use crate::plant::{Plant, Truth};
 use crate::recorder::{Recorder, TruthExtra};
 use crate::scenario::{Mode, PathType, Scenario, Structure};
@@ -121,15 +123,15 @@ impl RunOptions {
             out_dir: out_dir.into(),
             mode: Mode::Inprocess,
             end_time_s: None,
-            substeps: 4,
+            substeps: crate::limits::DEFAULT_SUBSTEPS,
             precision: Precision::F32,
             progress: true,
             plots: true,
             plant: crate::scenario::DEFAULT_PLANT,
             faults: Faults::default(),
-            deadlock_guard_s: 30.0,
-            failsafe_after_periods: 10,
-            post_failure_s: 5.0,
+            deadlock_guard_s: crate::limits::DEFAULT_DEADLOCK_GUARD_S,
+            failsafe_after_periods: crate::limits::DEFAULT_FAILSAFE_AFTER_PERIODS,
+            post_failure_s: crate::limits::DEFAULT_POST_FAILURE_S,
             exe: None,
             board: crate::pil::Board::default(),
             firmware: None,
@@ -158,8 +160,21 @@ pub enum RunError {
     },
     /// Building the controller or the plant failed.
     Setup(String),
-    /// Writing the outputs failed.
-    Io(std::io::Error),
+    /// The output directory could not be created, locked or written (names the file).
+    Output(crate::output::OutputError),
+    /// A stop request (SIGINT, SIGTERM, the runner's death) ended a child process's set-up.
+    Interrupted(String),
+}
+
+impl RunError {
+    /// The exit status of `sil-runner run` for this error (`crate::summary::EXIT_*`).
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Self::Unsupported { .. } | Self::Setup(_) => crate::summary::EXIT_BAD_INPUT,
+            Self::Output(_) => crate::summary::EXIT_IO_ERROR,
+            Self::Interrupted(_) => crate::summary::EXIT_INTERRUPTED,
+        }
+    }
 }
 
 impl std::fmt::Display for RunError {
@@ -167,17 +182,38 @@ impl std::fmt::Display for RunError {
         match self {
             Self::Unsupported { key, message } => write!(f, "{key}: {message}"),
             Self::Setup(m) => write!(f, "setup: {m}"),
-            Self::Io(e) => write!(f, "output: {e}"),
+            Self::Output(e) => write!(f, "output {e}"),
+            Self::Interrupted(m) => write!(f, "interrupted: {m}"),
         }
     }
 }
 
 impl std::error::Error for RunError {}
 
-impl From<std::io::Error> for RunError {
-    fn from(e: std::io::Error) -> Self {
-        Self::Io(e)
+impl From<crate::output::OutputError> for RunError {
+    fn from(e: crate::output::OutputError) -> Self {
+        Self::Output(e)
     }
+}
+
+/// Claim the output directory ([`crate::output::OutputDir::claim`]: lock, clear the previous
+/// run's files) and write `summary.json` with outcome `running`; the lock is held while the
+/// returned guard lives.
+pub fn claim_output(
+    scenario: &Scenario,
+    name: &str,
+    options: &RunOptions,
+) -> Result<crate::output::OutputDir, RunError> {
+    let out = crate::output::OutputDir::claim(&options.out_dir)?;
+    let mut s = crate::process::failed_summary(
+        scenario,
+        name,
+        options,
+        format!("running (runner pid {})", std::process::id()),
+    );
+    s.outcome = Outcome::Running;
+    write_summary(out.path(), &s)?;
+    Ok(out)
 }
 
 /// Run `scenario` (named `name`, for the summary) with `options`; writes the outputs into
@@ -204,6 +240,7 @@ fn run_inprocess<T: Real>(
 ) -> Result<Summary, RunError> {
     let mut prep = prepare(scenario, options)?;
     let ctl = init_controller::<T>(&prep.vehicle.params, scenario, &prep.mission)?;
+    let _out = claim_output(scenario, name, options)?;
     let mut link = InprocessLink::new(ctl);
     fly(scenario, name, options, &mut prep, &mut link)
 }
@@ -242,13 +279,19 @@ fn refusal(e: ConfigError) -> RunError {
     }
 }
 
-/// `sil-runner check`: everything `run` does before the first step — the scenario, the vehicle
-/// and its parameter set, the plant's trim, the mission and the controller's initialisation —
-/// without flying or writing anything.
-pub fn check_setup(scenario: &Scenario) -> Result<(), RunError> {
-    let options = RunOptions::for_scenario(std::env::temp_dir(), scenario);
-    let prep = prepare(scenario, &options)?;
-    init_controller::<f32>(&prep.vehicle.params, scenario, &prep.mission).map(|_| ())
+/// `sil-runner check`: everything `run` does with `options` before the first step — the
+/// options' ranges, the scenario, the vehicle and its parameter set, the plant's trim, the
+/// mission and the controller's initialisation — without flying or writing anything.
+pub fn check_setup(scenario: &Scenario, options: &RunOptions) -> Result<(), RunError> {
+    let prep = prepare(scenario, options)?;
+    match options.precision {
+        Precision::F32 => {
+            init_controller::<f32>(&prep.vehicle.params, scenario, &prep.mission).map(|_| ())
+        }
+        Precision::F64 => {
+            init_controller::<f64>(&prep.vehicle.params, scenario, &prep.mission).map(|_| ())
+        }
+    }
 }
 
 /// Name of a controller precision in summaries.
@@ -298,23 +341,19 @@ pub struct Prepared {
 
 /// Check what the plant and controller can fly, build the plant and the initial mission.
 pub fn prepare(scenario: &Scenario, options: &RunOptions) -> Result<Prepared, RunError> {
-    let vehicle = crate::onboard::load_vehicle(scenario)?;
+    crate::limits::check_options(options, scenario)?;
     let end_time_s = options.end_time_s.unwrap_or(scenario.end_time_s);
-    if !(end_time_s.is_finite()
-        && end_time_s > 0.0
-        && end_time_s <= crate::scenario::MAX_END_TIME_S)
-    {
-        return Err(RunError::Unsupported {
-            key: "end_time_s".into(),
-            message: format!(
-                "{end_time_s} is not a duration in (0, {}] s",
-                crate::scenario::MAX_END_TIME_S
-            ),
-        });
-    }
+    // The scenario's own end time was checked on load; a scenario built in code is checked
+    // here, under its key.
+    let steps =
+        crate::limits::end_time_steps(end_time_s, scenario.control_rate_hz).map_err(|message| {
+            RunError::Unsupported {
+                key: "end_time_s".into(),
+                message,
+            }
+        })?;
+    let vehicle = crate::onboard::load_vehicle(scenario)?;
     let period_ns = (1e9 / scenario.control_rate_hz).round() as u64;
-    let period_s = period_ns as f64 * 1e-9;
-    let steps = (end_time_s / period_s).round() as u64;
 
     let s = &scenario.sensors;
     let noise = SensorNoise {
@@ -411,7 +450,7 @@ struct PendingRow {
 fn write_pending(
     rec: &mut Recorder,
     pending: &mut Option<PendingRow>,
-    error: &mut Option<std::io::Error>,
+    error: &mut Option<OutputError>,
 ) {
     if let Some(p) = pending.take()
         && let Err(e) = rec.row(&p.truth, &p.extra, &p.frame, &p.command, &p.telemetry)
@@ -433,8 +472,21 @@ pub fn fly(
     let plant = prep.plant.as_mut();
     let (altitude_cmd_m, steps, end_time_s) = (prep.altitude_cmd_m, prep.steps, prep.end_time_s);
     let period_s = prep.period_ns as f64 * 1e-9;
-    std::fs::create_dir_all(&options.out_dir)?;
-    let mut rec = Recorder::create(&options.out_dir, prep.vehicle.params.stations().len())?;
+    let created = std::fs::create_dir_all(&options.out_dir)
+        .map_err(|e| OutputError::new(&options.out_dir, "cannot create the output directory", &e))
+        .and_then(|()| Recorder::create(&options.out_dir, prep.vehicle.params.stations().len()));
+    let mut rec = match created {
+        Ok(r) => r,
+        Err(e) => {
+            // Nothing flown: the summary says why, if it can be written at all.
+            let mut s = crate::process::failed_summary(scenario, name, options, e.to_string());
+            s.outcome = Outcome::IoError;
+            return match write_summary(&options.out_dir, &s) {
+                Ok(()) => Ok(s),
+                Err(_) => Err(e.into()),
+            };
+        }
+    };
     let circle = circle_of(scenario);
     let delta_r = |t: &Truth| {
         circle.map(|(c, r)| {
@@ -460,7 +512,7 @@ pub fn fly(
     let mut last_dr: Option<f64> = None;
     let mut dr_series: Vec<(f64, f64)> = Vec::new();
     let mut outcome = Outcome::Completed;
-    let mut reason = format!("reached end_time_s = {end_time_s} s");
+    let mut reason = format!("reached end_time_s = {} s", time_s(end_time_s));
     let mut sim_time_s = 0.0;
     let mut recorded = 0u64;
     let mut plot_data =
@@ -475,25 +527,46 @@ pub fn fly(
     let mut failed_since: Option<f64> = None;
     // The recorded step whose CSV rows are not written yet, and a failed write.
     let mut pending: Option<PendingRow> = None;
-    let mut write_error: Option<std::io::Error> = None;
+    let mut write_error: Option<OutputError> = None;
+    // The first failed write of an output: the run stops with `io_error` naming it.
+    let mut output_error: Option<OutputError> = None;
     let wall = Instant::now();
 
     for k in 0..=steps {
         let t_s = plant.time_s();
+        if crate::interrupt::requested().is_some() || crate::interrupt::runner_died().is_some() {
+            outcome = Outcome::Interrupted;
+            reason = format!(
+                "{} at t = {} s{}",
+                crate::interrupt::reason(),
+                time_s(t_s),
+                if recorded > 0 {
+                    format!("; last recorded step t = {} s", time_s(sim_time_s))
+                } else {
+                    "; no step recorded".into()
+                }
+            );
+            break;
+        }
         while next_event < events.len() && events[next_event].time_s <= t_s + 1e-9 {
             let e = events[next_event];
             next_event += 1;
             if let Some(m) = e.payload_kg {
                 if let Err(err) = plant.set_payload(m) {
                     outcome = Outcome::Diverged;
-                    reason = format!("payload step to {m} kg at t = {t_s} s failed: {err}");
+                    reason = format!(
+                        "payload step to {} kg at t = {} s failed: {err}",
+                        exact(m),
+                        time_s(t_s)
+                    );
                     break;
                 }
                 if e.notify_controller {
                     mission.payload_mass_kg = m as f32;
                     mission.mission_id = mission.mission_id.wrapping_add(1);
                     if let Err(err) = link.upload_mission(&mission) {
-                        reason = format!("payload re-upload at t = {t_s} s refused: {err}");
+                        reason =
+                            format!("payload re-upload at t = {} s refused: {err}", time_s(t_s));
                     }
                 }
             }
@@ -513,7 +586,14 @@ pub fn fly(
             Answer::Late
         };
         if let Some(e) = write_error.take() {
-            return Err(e.into());
+            outcome = Outcome::IoError;
+            reason = format!(
+                "{e} (at t = {} s); every CSV keeps its {}",
+                time_s(t_s),
+                rec.extent()
+            );
+            output_error = Some(e);
+            break;
         }
         match answer {
             Answer::Command {
@@ -618,7 +698,10 @@ pub fn fly(
         // Termination conditions, checked on the recorded step.
         if let Some(field) = truth.first_non_finite() {
             outcome = Outcome::Diverged;
-            reason = format!("the plant's state became non-finite ({field}) at t = {t_s} s");
+            reason = format!(
+                "the plant's state became non-finite ({field}) at t = {} s",
+                time_s(t_s)
+            );
             break;
         }
         let term = &scenario.termination;
@@ -628,22 +711,25 @@ pub fn fly(
             let f = failsafe.as_ref().map_or(String::new(), |f| f.cause.clone());
             outcome = Outcome::ProcessFailed;
             reason = format!(
-                "{f} (at t = {t_fail} s); the plant held the last command for {} control \
-                 periods, then applied the failsafe (trim) command{}, and stopped at t = {t_s} s",
+                "{f} (at t = {} s); the plant held the last command for {} control periods, \
+                 then applied the failsafe (trim) command{}, and stopped at t = {} s",
+                time_s(t_fail),
                 options.failsafe_after_periods,
                 failsafe
                     .as_ref()
                     .and_then(|f| f.applied_at_s)
-                    .map_or(String::new(), |a| format!(" at t = {a} s"))
+                    .map_or(String::new(), |a| format!(" at t = {} s", time_s(a))),
+                time_s(t_s)
             );
             break;
         }
         if term.stop_when_centre_thrust_zero && held.thrust_n[2] <= 0.0 {
             outcome = Outcome::Saturated;
             reason = format!(
-                "centre engine commanded thrust reached zero at t = {t_s} s (yaw control \
+                "centre engine commanded thrust reached zero at t = {} s (yaw control \
                  saturated{})",
-                yaw_sat.map_or(String::new(), |y| format!(" since t = {y} s"))
+                time_s(t_s),
+                yaw_sat.map_or(String::new(), |y| format!(" since t = {} s", time_s(y)))
             );
             break;
         }
@@ -651,7 +737,12 @@ pub fn fly(
             && d.abs() > lim
         {
             outcome = Outcome::Diverged;
-            reason = format!("|delta R| = {} m exceeded {lim} m at t = {t_s} s", d.abs());
+            reason = format!(
+                "|delta R| = {} m exceeded {} m at t = {} s",
+                approx(d.abs()),
+                exact(lim),
+                time_s(t_s)
+            );
             break;
         }
         if let Some(lim) = term.max_abs_altitude_error_m
@@ -659,8 +750,10 @@ pub fn fly(
         {
             outcome = Outcome::Diverged;
             reason = format!(
-                "|h - h_c| = {} m exceeded {lim} m at t = {t_s} s",
-                alt_err.abs()
+                "|h - h_c| = {} m exceeded {} m at t = {} s",
+                approx(alt_err.abs()),
+                exact(lim),
+                time_s(t_s)
             );
             break;
         }
@@ -670,15 +763,22 @@ pub fn fly(
         if let Err(e) = plant.advance(&held) {
             outcome = Outcome::Diverged;
             reason = format!(
-                "{e} while integrating from t = {t_s} s to t = {} s; last good step t = {t_s} s",
-                t_s + period_s
+                "{e} while integrating from t = {} s to t = {} s; last good step t = {} s",
+                time_s(t_s),
+                time_s(t_s + period_s),
+                time_s(t_s)
             );
             break;
         }
     }
     write_pending(&mut rec, &mut pending, &mut write_error);
     if let Some(e) = write_error.take() {
-        return Err(e.into());
+        reason = format!(
+            "{e}; every CSV keeps its {}; the flight itself ended: {reason}",
+            rec.extent()
+        );
+        outcome = Outcome::IoError;
+        output_error = Some(e);
     }
     pb.finish_and_clear();
     let wall_time_s = wall.elapsed().as_secs_f64();
@@ -692,7 +792,7 @@ pub fn fly(
         AfterValue { after_s, value_m }
     });
     let report = link.report();
-    let summary = Summary {
+    let mut summary = Summary {
         scenario: name.to_string(),
         title: scenario.title.clone(),
         plant: plant.name().into(),
@@ -733,9 +833,19 @@ pub fn fly(
         substeps: options.substeps,
         target: link.target().transpose()?,
     };
-    write_summary(&options.out_dir, &summary)?;
-    if options.plots {
-        plot_data.write_all(&options.out_dir)?;
+    // The plots before the final summary: the summary is the last file a run completes.
+    if options.plots
+        && output_error.is_none()
+        && let Err(e) = plot_data.write_all(&options.out_dir)
+    {
+        let e = OutputError::new(&options.out_dir, "cannot write the plots", &e);
+        summary.reason = format!("{e}; the flight itself ended: {}", summary.reason);
+        summary.outcome = Outcome::IoError;
+        output_error = Some(e);
     }
-    Ok(summary)
+    match write_summary(&options.out_dir, &summary) {
+        Ok(()) => Ok(summary),
+        // The first failure is the one to report (a full disk fails the summary too).
+        Err(e) => Err(output_error.unwrap_or(e).into()),
+    }
 }

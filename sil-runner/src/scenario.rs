@@ -316,8 +316,7 @@ fn default_initial() -> InitialFile {
     }
 }
 
-/// Longest run (s of simulated time): one day of flight; logs and buffers grow with it.
-pub const MAX_END_TIME_S: f64 = 86_400.0;
+pub use crate::limits::MAX_END_TIME_S;
 /// Largest |coordinate| of an initial position (m): the local inertial frame is flat, and f32
 /// keeps centimetres only within about 100 km of the GNSS origin.
 pub const MAX_ABS_POSITION_M: f64 = 1.0e5;
@@ -332,15 +331,14 @@ impl Validate for Scenario {
         }
         v.in_range("payload_kg", self.payload_kg, 0.0, 10_000.0);
         v.in_range("control_rate_hz", self.control_rate_hz, 0.1, 1000.0);
-        v.positive("end_time_s", self.end_time_s);
-        if self.end_time_s > MAX_END_TIME_S {
-            v.error(
-                "end_time_s",
-                format!(
-                    "must be at most {MAX_END_TIME_S} s (one day), got {}",
-                    self.end_time_s
-                ),
-            );
+        let rate_ok = (0.1..=1000.0).contains(&self.control_rate_hz);
+        // Without a usable rate only the duration itself is checked (one period of 1 s).
+        let rate_hz = if rate_ok { self.control_rate_hz } else { 1.0 };
+        let end = crate::limits::end_time_steps(self.end_time_s, rate_hz);
+        if let Err(m) = end.as_ref().map_err(|m| m.as_str())
+            && (rate_ok || !m.contains("whole number"))
+        {
+            v.error("end_time_s", m);
         }
         if let Some(rho) = self.air_density_kg_m3 {
             v.in_range("air_density_kg_m3", rho, 0.01, 2.0);
@@ -500,12 +498,17 @@ impl MissionFile {
 impl Scenario {
     /// Load and validate a scenario file.
     pub fn load(path: &Path) -> Result<Self, FileErrors> {
-        strict_toml::parse_file(path)
+        match std::fs::read_to_string(path) {
+            Ok(text) => Self::parse(&text, &path.display().to_string()),
+            // The parser's own "cannot read" error, with the path.
+            Err(_) => strict_toml::parse_file(path),
+        }
     }
 
     /// Parse and validate scenario text (`file` names it in errors).
     pub fn parse(text: &str, file: &str) -> Result<Self, FileErrors> {
         strict_toml::parse_str(text, file)
+            .map_err(|e| crate::input_errors::name_duplicate_keys(text, e))
     }
 
     /// The mission as the message uploaded to the flight software (SI, f32 on the wire).

@@ -7,10 +7,36 @@ use crate::link::PlantLinkReport;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+/// Exit status of `run` (and `check`) for `completed` and `saturated` (`check`: every file valid).
+pub const EXIT_OK: u8 = 0;
+/// Exit status for `diverged`.
+pub const EXIT_DIVERGED: u8 = 1;
+/// Exit status for bad input: scenario, vehicle, options (the key path or option is printed).
+pub const EXIT_BAD_INPUT: u8 = 2;
+/// Exit status for `process_failed`.
+pub const EXIT_PROCESS_FAILED: u8 = 3;
+/// Exit status for `io_error`: the output directory could not be created, locked or written
+/// (the file or directory is printed).
+pub const EXIT_IO_ERROR: u8 = 4;
+/// Exit status for `interrupted` (128 + SIGINT, as shells report a Ctrl-C).
+pub const EXIT_INTERRUPTED: u8 = 130;
+
+/// The exit-code table as `sil-runner --help` prints it (docs/sil.md has the same table).
+pub const EXIT_CODE_HELP: &str = "Exit status of run and check: 0 completed or saturated \
+    (check: every file valid); 1 diverged; 2 bad input (scenario, vehicle, options; the key \
+    path or option is printed); 3 process_failed (a process of the run died or stopped \
+    answering); 4 io_error (the output directory could not be created, locked or written; the \
+    file is printed); 130 interrupted (SIGINT or SIGTERM, in any phase). campaign: 0 when \
+    every run matches its expectation (docs/campaigns.md).";
+
 /// How a run ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Outcome {
+    /// The run is under way: `summary.json` says so from the moment the output directory is
+    /// claimed until the final summary replaces it. Left behind only when the runner could
+    /// not write anything more (killed together with its children, or the disk is full).
+    Running,
     /// Reached `end_time_s`.
     Completed,
     /// Stopped by `stop_when_centre_thrust_zero` (an expected outcome of the 3048-m case).
@@ -20,8 +46,39 @@ pub enum Outcome {
     /// The flight software or the plant process failed (died, stopped answering); `reason`
     /// names the process and its exit status or signal.
     ProcessFailed,
-    /// Stopped by SIGINT / SIGTERM (Ctrl-C) of the runner.
+    /// Stopped by SIGINT / SIGTERM (Ctrl-C) of the runner in any phase, or by the runner's
+    /// death (the children stop on their own).
     Interrupted,
+    /// Writing an output failed (disk full, file too large, directory gone); `reason` names
+    /// the file. Every CSV ends with a whole row.
+    IoError,
+}
+
+impl Outcome {
+    /// The exit status of `sil-runner run` for this outcome (`EXIT_*`). `running` is never a
+    /// final outcome; should it be one, the run failed.
+    pub fn exit_code(self) -> u8 {
+        match self {
+            Self::Completed | Self::Saturated => EXIT_OK,
+            Self::Diverged => EXIT_DIVERGED,
+            Self::ProcessFailed | Self::Running => EXIT_PROCESS_FAILED,
+            Self::IoError => EXIT_IO_ERROR,
+            Self::Interrupted => EXIT_INTERRUPTED,
+        }
+    }
+
+    /// The name in `summary.json` (`completed`, `io_error`, …).
+    pub fn key(self) -> &'static str {
+        match self {
+            Self::Running => "running",
+            Self::Completed => "completed",
+            Self::Saturated => "saturated",
+            Self::Diverged => "diverged",
+            Self::ProcessFailed => "process_failed",
+            Self::Interrupted => "interrupted",
+            Self::IoError => "io_error",
+        }
+    }
 }
 
 /// p50 / p99 / max of a duration (µs).
@@ -244,8 +301,47 @@ pub(crate) fn percentiles(v: &mut [f64]) -> Percentiles {
     }
 }
 
-/// Write `summary.json` into `dir`.
-pub fn write_summary(dir: &Path, summary: &Summary) -> std::io::Result<()> {
-    let json = serde_json::to_string_pretty(summary).map_err(std::io::Error::other)?;
-    std::fs::write(dir.join("summary.json"), json + "\n")
+/// Write `summary.json` into `dir` atomically ([`crate::output::write_atomic`]).
+pub fn write_summary(dir: &Path, summary: &Summary) -> Result<(), crate::output::OutputError> {
+    let json = serde_json::to_string_pretty(summary).map_err(|e| crate::output::OutputError {
+        path: dir.join("summary.json"),
+        message: format!("cannot serialise the summary: {e}"),
+    })?;
+    crate::output::write_atomic(dir, "summary.json", (json + "\n").as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_outcome_has_its_exit_code_in_the_help_table() {
+        for o in [
+            Outcome::Completed,
+            Outcome::Saturated,
+            Outcome::Diverged,
+            Outcome::ProcessFailed,
+            Outcome::IoError,
+            Outcome::Interrupted,
+        ] {
+            let entry = format!("{} {}", o.exit_code(), o.key());
+            let json = serde_json::to_string(&o).unwrap();
+            assert_eq!(json, format!("\"{}\"", o.key()));
+            let named = EXIT_CODE_HELP.contains(&entry)
+                || (o == Outcome::Saturated && EXIT_CODE_HELP.contains("0 completed or saturated"));
+            assert!(named, "{entry} missing from: {EXIT_CODE_HELP}");
+        }
+        assert!(EXIT_CODE_HELP.contains(&format!("{EXIT_BAD_INPUT} bad input")));
+        let codes = [
+            EXIT_OK,
+            EXIT_DIVERGED,
+            EXIT_BAD_INPUT,
+            EXIT_PROCESS_FAILED,
+            EXIT_IO_ERROR,
+            EXIT_INTERRUPTED,
+        ];
+        let mut unique = codes.to_vec();
+        unique.dedup();
+        assert_eq!(unique.len(), codes.len());
+    }
 }

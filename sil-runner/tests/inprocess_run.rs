@@ -230,9 +230,18 @@ fn a_diverging_plant_stops_with_its_time_and_cause_and_keeps_its_rows() {
     let t_stop = sum["sim_time_s"].as_f64().unwrap();
     assert!(t_stop > 5.0 && t_stop < 120.0, "{sum}");
     let reason = sum["reason"].as_str().unwrap();
+    // The time is k × period (10.100000000000001 s in f64 here), shown rounded to the
+    // nanosecond for reading; the figure to six significant digits.
     assert!(
-        reason.contains("h - h_c") && reason.contains(&format!("t = {t_stop} s")),
+        reason.contains("h - h_c")
+            && reason.contains(&format!("t = {} s", sil_runner::numfmt::time_s(t_stop))),
         "{reason}"
+    );
+    assert!(
+        !reason
+            .split(|c: char| !c.is_ascii_digit())
+            .any(|digits| digits.len() > 9),
+        "unrounded number in {reason}"
     );
     // Every file holds the rows up to and including the last good step.
     let steps = sum["steps"].as_u64().unwrap() as usize;
@@ -539,7 +548,7 @@ fn check_is_runs_set_up_and_refuses_what_run_would_refuse_by_key() {
         assert_eq!(o.status.code(), Some(2), "case {i}: {o:?}");
         assert!(err.contains(key), "case {i}: {err}");
     }
-    // --end-time-s on the command line is bounded the same way.
+    // --end-time-s on the command line is bounded the same way, and named as spelled there.
     let p = dir.join("ok.toml");
     std::fs::write(&p, &shipped).unwrap();
     let o = Command::new(exe)
@@ -557,7 +566,7 @@ fn check_is_runs_set_up_and_refuses_what_run_would_refuse_by_key() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2), "{o:?}");
     assert!(
-        String::from_utf8_lossy(&o.stderr).contains("end_time_s"),
+        String::from_utf8_lossy(&o.stderr).contains("--end-time-s"),
         "{o:?}"
     );
     let _ = std::fs::remove_dir_all(&dir);

@@ -119,7 +119,8 @@ fn valid_name(n: &str) -> bool {
 /// overrides applied.
 pub fn parse_campaign(text: &str, path: &Path) -> Result<Campaign, FileErrors> {
     let file_name = path.display().to_string();
-    let f: CampaignFile = strict_toml::parse_str(text, &file_name)?;
+    let f: CampaignFile = strict_toml::parse_str(text, &file_name)
+        .map_err(|e| crate::input_errors::name_duplicate_keys(text, e))?;
     let base = path.parent().unwrap_or(Path::new("."));
     let timeout_s = f.defaults.timeout_s.unwrap_or(3600.0);
     let plots_default = f.defaults.plots.unwrap_or(true);
@@ -321,6 +322,14 @@ pub fn parse_campaign(text: &str, path: &Path) -> Result<Campaign, FileErrors> {
                 format!("{} ({}): {}", j.scenario.display(), j.name, flat(&e)),
             ),
             Ok(s) => {
+                if let Some(t) = j.end_time_s
+                    && let Err(m) = crate::limits::end_time_steps(t, s.control_rate_hz)
+                {
+                    err(
+                        format!("{}.end_time_s", j.origin),
+                        format!("{}: {m}", j.name),
+                    );
+                }
                 let structure = j.overrides.structure.unwrap_or(s.structure);
                 j.plant_configured = plant_identity(j.plant.unwrap_or(s.plant), structure)
                     .0

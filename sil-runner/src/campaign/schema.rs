@@ -293,7 +293,9 @@ fn check_overrides(
     pos: &[[f64; 3]],
 ) {
     for (k, x) in end.iter().enumerate() {
-        v.positive(&format!("{p}.end_time_s[{k}]"), *x);
+        if let Err(m) = crate::limits::duration_s(*x) {
+            v.error(format!("{p}.end_time_s[{k}]"), m);
+        }
     }
     for (k, x) in payload.iter().enumerate() {
         v.in_range(&format!("{p}.payload_kg[{k}]"), *x, 0.0, 10_000.0);
@@ -311,8 +313,10 @@ impl Validate for CampaignFile {
         if self.title.trim().is_empty() {
             v.error("title", "must not be empty");
         }
-        if let Some(t) = self.defaults.end_time_s {
-            v.positive("defaults.end_time_s", t);
+        if let Some(t) = self.defaults.end_time_s
+            && let Err(m) = crate::limits::duration_s(t)
+        {
+            v.error("defaults.end_time_s", m);
         }
         if let Some(t) = self.defaults.timeout_s {
             v.positive("defaults.timeout_s", t);

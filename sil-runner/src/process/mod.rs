@@ -43,7 +43,6 @@ use serde::{Deserialize, Serialize};
 use std::os::unix::process::ExitStatusExt;
 use std::path::Path;
 use std::process::{Child, Command, ExitStatus, Stdio};
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 /// What both children read from `run.json` (written by the runner into the output directory).
@@ -94,42 +93,18 @@ pub fn read_config(path: &Path) -> Result<ChildConfig, String> {
     serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
-fn signal_name(sig: i32) -> &'static str {
-    match sig {
-        libc::SIGKILL => "SIGKILL",
-        libc::SIGTERM => "SIGTERM",
-        libc::SIGINT => "SIGINT",
-        libc::SIGSEGV => "SIGSEGV",
-        libc::SIGABRT => "SIGABRT",
-        libc::SIGBUS => "SIGBUS",
-        _ => "signal",
-    }
-}
-
 fn describe(status: ExitStatus) -> (Option<i32>, Option<i32>, String) {
     match (status.code(), status.signal()) {
         (Some(c), _) => (Some(c), None, format!("exited with code {c}")),
         (None, Some(s)) => (
             None,
             Some(s),
-            format!("killed by signal {s} ({})", signal_name(s)),
+            format!(
+                "killed by signal {s} ({})",
+                crate::interrupt::signal_name(s)
+            ),
         ),
         _ => (None, None, "ended (unknown status)".into()),
-    }
-}
-
-static INTERRUPTED: AtomicBool = AtomicBool::new(false);
-
-extern "C" fn on_signal(_sig: libc::c_int) {
-    INTERRUPTED.store(true, Ordering::SeqCst);
-}
-
-fn install_signal_handlers() {
-    let handler: extern "C" fn(libc::c_int) = on_signal;
-    // SAFETY: the handler only stores to an atomic (async-signal-safe).
-    unsafe {
-        libc::signal(libc::SIGINT, handler as libc::sighandler_t);
-        libc::signal(libc::SIGTERM, handler as libc::sighandler_t);
     }
 }
 
@@ -139,6 +114,8 @@ struct Supervised {
     log: String,
     exit: Option<ExitStatus>,
     killed_by_runner: Option<&'static str>,
+    /// Asked to stop (SIGTERM) by the runner, and why; a clean exit after it is still clean.
+    stopped_by_runner: Option<&'static str>,
 }
 
 impl Supervised {
@@ -161,11 +138,29 @@ impl Supervised {
         }
     }
 
+    /// Ask the child to stop (SIGTERM): the plant ends its loop with outcome `interrupted` and
+    /// writes its summary, the flight software exits.
+    fn terminate(&mut self, why: &'static str) {
+        if !self.poll() {
+            let pid = libc::pid_t::try_from(self.child.id()).unwrap_or(0);
+            if pid > 0 {
+                // SAFETY: plain syscall on our own, not yet reaped, child.
+                unsafe {
+                    libc::kill(pid, libc::SIGTERM);
+                }
+                self.stopped_by_runner.get_or_insert(why);
+            }
+        }
+    }
+
     fn report(&self) -> ProcessExit {
         let (exit_code, signal, mut status) = self.exit.map_or(
             (None, None, "still running (not reaped)".to_string()),
             describe,
         );
+        if let Some(why) = self.stopped_by_runner {
+            status = format!("{status} after SIGTERM from the runner ({why})");
+        }
         if let Some(why) = self.killed_by_runner {
             status = format!("{status}: killed by the runner ({why})");
         }
@@ -189,11 +184,15 @@ fn spawn(
     role: &str,
     run_id: &str,
     config: &Path,
-    out: &Path,
+    out: &crate::output::OutputDir,
 ) -> Result<Supervised, RunError> {
     let log = format!("{role}.log");
-    let file = std::fs::File::create(out.join(&log))?;
-    let child = Command::new(exe)
+    let log_path = out.path().join(&log);
+    let file = std::fs::File::create(&log_path)
+        .map_err(|e| crate::output::OutputError::new(&log_path, "cannot create", &e))?;
+    let mut command = Command::new(exe);
+    crate::interrupt::configure_child(&mut command, Some(out.lock_fd()));
+    let child = command
         .arg(role)
         .arg("--run-id")
         .arg(run_id)
@@ -209,7 +208,33 @@ fn spawn(
         log,
         exit: None,
         killed_by_runner: None,
+        stopped_by_runner: None,
     })
+}
+
+/// How long a child asked to stop (SIGTERM) may take before the runner kills it: the plant
+/// finishes its step, writes its last rows, summary and plots.
+const STOP_GRACE: Duration = Duration::from_secs(5);
+
+/// Stop both children after a stop request to the runner, in order: the plant first (SIGTERM:
+/// it ends its loop with outcome `interrupted`, writes its summary and exits), then the flight
+/// software (SIGTERM), each given [`STOP_GRACE`] before SIGKILL. Telemetry is drained
+/// meanwhile (lossless in lockstep: an unread buffer would block the flight software).
+fn stop_children(plant: &mut Supervised, fcs: &mut Supervised, runner: &mut RunnerEndpoint) {
+    const WHY: &str = "runner interrupted";
+    let wait = |who: &mut [&mut Supervised], runner: &mut RunnerEndpoint, grace: Duration| {
+        let t0 = Instant::now();
+        while t0.elapsed() < grace && !who.iter_mut().all(|c| c.poll()) {
+            while let Ok(Some(_)) = runner.try_recv_telemetry() {}
+            std::thread::sleep(RUNNER_POLL);
+        }
+    };
+    plant.terminate(WHY);
+    wait(&mut [&mut *plant], runner, STOP_GRACE);
+    fcs.terminate(WHY);
+    wait(&mut [&mut *fcs], runner, STOP_GRACE);
+    plant.kill(WHY);
+    fcs.kill(WHY);
 }
 
 /// Poll interval of the runner's supervision loop.
@@ -317,10 +342,22 @@ pub fn run_processes(
     let prep = prepare(scenario, options)?;
     let (mission, steps, params) = (prep.mission, prep.steps, prep.vehicle.params);
     drop(prep);
+    let claim = crate::run::claim_output(scenario, name, options)?;
     let out = options.out_dir.clone();
-    std::fs::create_dir_all(&out)?;
-    for stale in ["summary.json", "fcs_stats.json", "processes.json"] {
-        let _ = std::fs::remove_file(out.join(stale));
+    if crate::interrupt::requested().is_some() {
+        // Stopped during set-up (trim): nothing was spawned.
+        let mut s = failed_summary(
+            scenario,
+            name,
+            options,
+            format!(
+                "{} during set-up, before the processes were started",
+                crate::interrupt::reason()
+            ),
+        );
+        s.outcome = Outcome::Interrupted;
+        write_summary(&out, &s)?;
+        return Ok(s);
     }
     let exe = match &options.exe {
         Some(e) => e.clone(),
@@ -368,10 +405,8 @@ pub fn run_processes(
         fcs_cpu,
     };
     let config_path = out.join("run.json");
-    std::fs::write(
-        &config_path,
-        serde_json::to_string_pretty(&cfg).map_err(std::io::Error::other)? + "\n",
-    )?;
+    let json = serde_json::to_string_pretty(&cfg).map_err(|e| RunError::Setup(e.to_string()))?;
+    crate::output::write_atomic(&out, "run.json", (json + "\n").as_bytes())?;
 
     let qos = TransportQos::for_mode(pacing(options.mode));
     let mut runner = RunnerEndpoint::new(&ns, &qos).map_err(|e| RunError::Setup(e.to_string()))?;
@@ -379,14 +414,20 @@ pub fn run_processes(
         .node()
         .subscriber::<TruthSample>(services::GROUND_TRUTH, &TRUTH_QOS, Some(truth_seq))
         .map_err(|e| RunError::Setup(e.to_string()))?;
-    install_signal_handlers();
     let wall = Instant::now();
 
-    let mut plant = spawn(&exe, "plant", ns.run_id(), &config_path, &out)?;
-    let mut fcs = match spawn(&exe, "fcs", ns.run_id(), &config_path, &out) {
-        Ok(f) => f,
+    let spawned = spawn(&exe, "plant", ns.run_id(), &config_path, &claim).and_then(|mut plant| {
+        match spawn(&exe, "fcs", ns.run_id(), &config_path, &claim) {
+            Ok(fcs) => Ok((plant, fcs)),
+            Err(e) => {
+                plant.kill("the flight software could not be started");
+                Err(e)
+            }
+        }
+    });
+    let (mut plant, mut fcs) = match spawned {
+        Ok(p) => p,
         Err(e) => {
-            plant.kill("the flight software could not be started");
             drop(truth);
             drop(runner);
             let _ = cleanup_dead_nodes(&ns);
@@ -394,15 +435,17 @@ pub fn run_processes(
             return Err(e);
         }
     };
-    let _ = std::fs::write(
-        out.join("processes.json"),
+    let _ = crate::output::write_atomic(
+        &out,
+        "processes.json",
         format!(
             "{{\"run_id\": \"{}\", \"runner\": {}, \"plant\": {}, \"fcs\": {}}}\n",
             ns.run_id(),
             std::process::id(),
             plant.child.id(),
             fcs.child.id()
-        ),
+        )
+        .as_bytes(),
     );
 
     let pb = progress_bar(options.progress, steps);
@@ -419,10 +462,9 @@ pub fn run_processes(
     // A plant that outlives a dead flight software by this much is stuck.
     let plant_guard = Duration::from_secs_f64(options.deadlock_guard_s.max(1.0) + 60.0);
     loop {
-        if INTERRUPTED.load(Ordering::SeqCst) {
+        if crate::interrupt::requested().is_some() {
             interrupted = true;
-            plant.kill("runner interrupted");
-            fcs.kill("runner interrupted");
+            stop_children(&mut plant, &mut fcs, &mut runner);
             break;
         }
         if !mission_sent && runner.telemetry_publisher_count() >= 1 {
@@ -483,6 +525,8 @@ pub fn run_processes(
             _ => {}
         }
     }
+    // A signal that arrived while the children were ending on their own still counts.
+    interrupted |= crate::interrupt::requested().is_some();
     pb.finish_and_clear();
     let wall_time_s = wall.elapsed().as_secs_f64();
     let runner_telemetry = MonitorReport::of(runner.telemetry_monitor());
@@ -520,6 +564,9 @@ pub fn run_processes(
                 options,
                 format!("plant process {}: {last}", plant_exit.status),
             );
+            if plant_exit.exit_code == Some(i32::from(crate::summary::EXIT_IO_ERROR)) {
+                s.outcome = Outcome::IoError;
+            }
             // The rows the plant wrote before it died are kept (flushed row by row); the
             // summary's figures come from them, or stay null.
             if let Some(log) = truth_log(&out) {
@@ -534,7 +581,9 @@ pub fn run_processes(
     };
     if interrupted {
         summary.outcome = Outcome::Interrupted;
-        summary.reason = format!("interrupted by a signal to the runner; {}", summary.reason);
+        summary.reason = format!("{}; {}", crate::interrupt::reason(), summary.reason);
+    } else if summary.outcome == Outcome::IoError {
+        // The plant could not write its outputs; what the flight software did after is moot.
     } else if !fcs.clean() {
         summary.outcome = Outcome::ProcessFailed;
         summary.reason = format!("fcs process {}; {}", fcs_exit.status, summary.reason);
@@ -563,29 +612,86 @@ pub fn run_processes(
         namespace,
         runner_wall_time_s: wall_time_s,
     });
-    write_summary(&out, &summary)?;
-    Ok(summary)
+    match write_summary(&out, &summary) {
+        Ok(()) => Ok(summary),
+        Err(mut e) => {
+            e.message = format!("{}; the run ended: {}", e.message, summary.reason);
+            Err(e.into())
+        }
+    }
 }
 
 /// Startup guard (wall clock) for a child waiting for its peer or the mission.
 const STARTUP_GUARD: Duration = Duration::from_secs(30);
 
-/// `sil-runner plant`: the plant process (module docs). Returns the process exit code.
-pub fn plant_main(run_id: &str, config: &Path) -> Result<(), String> {
-    let cfg = read_config(config)?;
+/// A stop request (or the runner's death) seen by a child during its set-up.
+fn stopped_in_setup(what: &str) -> Result<(), RunError> {
+    match crate::interrupt::requested().or(crate::interrupt::runner_died()) {
+        Some(_) => Err(RunError::Interrupted(format!(
+            "{} {what}",
+            crate::interrupt::reason()
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// A child whose runner died retires the run's namespace once no other process of the run is
+/// left in it (the runner would have done it after reaping both): each child tries as it
+/// exits, and the last one succeeds. Nothing happens while the runner lives.
+fn retire_if_orphaned(ns: &RunNamespace, who: &str) {
+    let Some(runner) = crate::interrupt::runner_died() else {
+        return;
+    };
+    let t0 = Instant::now();
+    loop {
+        match retire_namespace(ns) {
+            Ok(()) => {
+                eprintln!("{who}: the runner (pid {runner}) died; namespace retired");
+                return;
+            }
+            // The other child is still there: it retires the namespace when it exits.
+            Err(e) if t0.elapsed() > ORPHAN_RETIRE_WAIT => {
+                eprintln!(
+                    "{who}: the runner (pid {runner}) died; namespace left to the other child: {e}"
+                );
+                return;
+            }
+            Err(_) => std::thread::sleep(Duration::from_millis(50)),
+        }
+    }
+}
+
+/// How long an orphaned child keeps trying to retire the namespace while the other child is
+/// still registered in it.
+const ORPHAN_RETIRE_WAIT: Duration = Duration::from_secs(2);
+
+/// `sil-runner plant`: the plant process (module docs).
+pub fn plant_main(run_id: &str, config: &Path) -> Result<(), RunError> {
+    crate::interrupt::install_child();
+    let cfg = read_config(config).map_err(RunError::Setup)?;
     let pin = pin_to_cpu(cfg.plant_cpu);
     eprintln!("plant: run {run_id}, {pin}");
-    let ns = RunNamespace::new(run_id).map_err(|e| e.to_string())?;
+    let ns = RunNamespace::new(run_id).map_err(|e| RunError::Setup(e.to_string()))?;
     let mut options = cfg.options.clone();
     options.progress = false;
-    let mut prep = prepare(&cfg.scenario, &options).map_err(|e| e.to_string())?;
+    let mut prep = prepare(&cfg.scenario, &options)?;
+    stopped_in_setup("during the plant's set-up")?;
     let qos = TransportQos::for_mode(pacing(options.mode));
-    let mut ep = PlantEndpoint::new(&ns, &qos).map_err(|e| e.to_string())?;
-    let ch = PlantChannels::open(&ep).map_err(|e| e.to_string())?;
-    if !ep.wait_for_fcs(STARTUP_GUARD) {
-        return Err(format!(
-            "the flight software did not connect within {STARTUP_GUARD:?}"
-        ));
+    let setup = |e: hal::transport::TransportError| RunError::Setup(e.to_string());
+    let mut ep = PlantEndpoint::new(&ns, &qos).map_err(setup)?;
+    let ch = PlantChannels::open(&ep).map_err(setup)?;
+    let t0 = Instant::now();
+    while !ep.wait_for_fcs(Duration::from_millis(100)) {
+        if let Err(e) = stopped_in_setup("while the plant waited for the flight software") {
+            drop((ch, ep));
+            retire_if_orphaned(&ns, "plant");
+            return Err(e);
+        }
+        if t0.elapsed() > STARTUP_GUARD {
+            return Err(RunError::Setup(format!(
+                "the flight software did not connect within {STARTUP_GUARD:?}"
+            )));
+        }
     }
     let summary = match options.mode {
         Mode::Realtime => {
@@ -594,12 +700,14 @@ pub fn plant_main(run_id: &str, config: &Path) -> Result<(), String> {
             fly(&cfg.scenario, &cfg.name, &options, &mut prep, &mut link)
         }
         _ => {
-            let guard = Duration::from_secs_f64(options.deadlock_guard_s.max(0.01));
+            let guard = Duration::from_secs_f64(options.deadlock_guard_s);
             let mut link = LockstepLink::new(ep, ch, guard, options.faults.plant);
             fly(&cfg.scenario, &cfg.name, &options, &mut prep, &mut link)
         }
-    }
-    .map_err(|e| e.to_string())?;
+    };
+    // The endpoint is gone with the link: this process has left the namespace.
+    retire_if_orphaned(&ns, "plant");
+    let summary = summary?;
     eprintln!("plant: {:?} — {}", summary.outcome, summary.reason);
     Ok(())
 }
@@ -608,6 +716,9 @@ pub fn plant_main(run_id: &str, config: &Path) -> Result<(), String> {
 /// liveness (ns): a plant that finished is noticed within this, which ends the run (the
 /// runner's wall time includes it). Not a poll of the frames: a frame wakes it at once.
 const FCS_WAIT_SLICE_NS: u64 = 10_000_000;
+
+/// How long a flight software asked to stop keeps answering a plant that still flies.
+const FCS_STOP_GRACE: Duration = Duration::from_secs(2);
 
 /// `sil-runner fcs`: the flight-software process (module docs).
 pub fn fcs_main(run_id: &str, config: &Path, mission_from_config: bool) -> Result<(), String> {
@@ -623,6 +734,7 @@ fn fcs_generic<T: Real>(
     cfg: &ChildConfig,
     mission_from_config: bool,
 ) -> Result<(), String> {
+    crate::interrupt::install_child();
     let pinning = pin_to_cpu(cfg.fcs_cpu);
     eprintln!("fcs: run {run_id}, {pinning}");
     let ns = RunNamespace::new(run_id).map_err(|e| e.to_string())?;
@@ -649,6 +761,15 @@ fn fcs_generic<T: Real>(
                 && let Some(m) = ep.try_recv_mission().map_err(|e| e.to_string())?
             {
                 break (p, m);
+            }
+            if stopped_in_setup("").is_err() {
+                eprintln!(
+                    "fcs: {} before the mission arrived; stopping",
+                    crate::interrupt::reason()
+                );
+                drop(ep);
+                retire_if_orphaned(&ns, "fcs");
+                return Ok(());
             }
             if t0.elapsed() > STARTUP_GUARD {
                 return Err(format!(
@@ -679,10 +800,32 @@ fn fcs_generic<T: Real>(
     let mut seen_plant = false;
     let started = Instant::now();
     let telemetry_first = cfg.options.mode != Mode::Realtime;
+    // A failed exchange after a stop request or the runner's death is the expected end (e.g.
+    // telemetry a dead runner no longer reads), not a failure of the flight software.
+    let stopping = || stopped_in_setup("").is_err();
+    let fail = |e: String| {
+        if stopping() {
+            eprintln!("fcs: {} ({e})", crate::interrupt::reason());
+            Ok(())
+        } else {
+            Err(e)
+        }
+    };
+    // Asked to stop (or orphaned), the flight software keeps answering a plant that is still
+    // flying for a moment, so the plant ends its own loop (it is asked too) rather than
+    // losing its controller first.
+    let mut stop_seen: Option<Instant> = None;
     let result = loop {
+        if stopping() {
+            let since = *stop_seen.get_or_insert_with(Instant::now);
+            if !seen_plant || since.elapsed() > FCS_STOP_GRACE {
+                eprintln!("fcs: {}; stopping", crate::interrupt::reason());
+                break Ok(());
+            }
+        }
         let frame = match ep.wait_sensor_frame(FCS_WAIT_SLICE_NS) {
             Ok(f) => f,
-            Err(e) => break Err(e.to_string()),
+            Err(e) => break fail(e.to_string()),
         };
         let Some(frame) = frame else {
             match ep.plant_status() {
@@ -744,7 +887,7 @@ fn fcs_generic<T: Real>(
         // waking on the command first and then waiting for the telemetry costs a second
         // sleep and wake-up of the plant). Realtime: the command first (it has a deadline).
         if telemetry_first && let Err(e) = ep.send_telemetry(&telemetry) {
-            break Err(e.to_string());
+            break fail(e.to_string());
         }
         if faults.drop_command == Some(frame.seq) {
             report.injected_dropped_commands += 1;
@@ -760,7 +903,7 @@ fn fcs_generic<T: Real>(
             }
         }
         if !telemetry_first && let Err(e) = ep.send_telemetry(&telemetry) {
-            break Err(e.to_string());
+            break fail(e.to_string());
         }
     };
     // The lockstep runner may have moved this process since (LockstepPinning).
@@ -770,8 +913,11 @@ fn fcs_generic<T: Real>(
         report.pinning = format!("{}; moved by the runner, cpu {cpu} at exit", report.pinning);
     }
     report.sensor_frames = MonitorReport::of(ep.sensor_monitor());
+    drop(ep);
+    retire_if_orphaned(&ns, "fcs");
     let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
-    std::fs::write(out.join("fcs_stats.json"), json + "\n").map_err(|e| e.to_string())?;
+    crate::output::write_atomic(&out, "fcs_stats.json", (json + "\n").as_bytes())
+        .map_err(|e| e.to_string())?;
     eprintln!("fcs: {} steps, {:?}", report.steps, result);
     result
 }
