@@ -20,6 +20,14 @@ use std::path::{Path, PathBuf};
 /// The lock file in the output directory.
 pub const LOCK_FILE: &str = "sil-runner.lock";
 
+/// Space held back for the final summary: written when the directory is claimed, removed just
+/// before a final `summary.json` is written ([`release_reserve`]), so a run that filled the disk
+/// still has room to say so.
+pub const RESERVE_FILE: &str = "summary.json.reserve";
+
+/// Size of [`RESERVE_FILE`]: many times a summary (≈ 4 kB) in any file system's blocks.
+const RESERVE_BYTES: usize = 64 * 1024;
+
 /// Every file a run writes into its output directory (any mode), cleared when the directory
 /// is claimed: the CSVs and `summary.json` ([`crate::recorder`], [`crate::summary`]), the
 /// plots ([`crate::plots`]), the process modes' `run.json`, `processes.json`, logs and
@@ -32,6 +40,7 @@ pub const RUN_FILES: &[&str] = &[
     "sensors.csv",
     "summary.json",
     "summary.json.tmp",
+    "summary.json.reserve",
     "run.json",
     "run.json.tmp",
     "processes.json",
@@ -87,7 +96,7 @@ pub struct OutputDir {
 
 impl OutputDir {
     /// Create `dir` if needed, lock it (refused when another run holds it) and remove the files
-    /// an earlier run left ([`RUN_FILES`]; module docs).
+    /// an earlier run left ([`RUN_FILES`]; module docs); then hold back [`RESERVE_FILE`].
     pub fn claim(dir: &Path) -> Result<Self, OutputError> {
         std::fs::create_dir_all(dir)
             .map_err(|e| OutputError::new(dir, "cannot create the output directory", &e))?;
@@ -139,6 +148,12 @@ impl OutputDir {
                 }
             }
         }
+        let reserve = dir.join(RESERVE_FILE);
+        File::create(&reserve)
+            .and_then(|mut f| f.write_all(&[0u8; RESERVE_BYTES]))
+            .map_err(|e| {
+                OutputError::new(&reserve, "cannot hold back space for the summary", &e)
+            })?;
         Ok(Self {
             dir: dir.to_path_buf(),
             lock,
@@ -155,6 +170,11 @@ impl OutputDir {
         use std::os::fd::AsRawFd;
         self.lock.as_raw_fd()
     }
+}
+
+/// Give back the space held for the final summary (a no-op when it is gone already).
+pub fn release_reserve(dir: &Path) {
+    let _ = std::fs::remove_file(dir.join(RESERVE_FILE));
 }
 
 /// Write `bytes` as `dir/name` atomically: `name.tmp` written and synced, then renamed over
@@ -215,9 +235,14 @@ mod tests {
         std::fs::write(d.join("notes.txt"), "mine").unwrap();
         std::fs::write(d.join("command.txt"), "campaign").unwrap();
         let _claim = OutputDir::claim(&d).unwrap();
-        for name in RUN_FILES {
+        for name in RUN_FILES.iter().filter(|n| **n != RESERVE_FILE) {
             assert!(!d.join(name).exists(), "{name} survived");
         }
+        // The space held back for the summary, fresh.
+        let reserve = std::fs::metadata(d.join(RESERVE_FILE)).unwrap();
+        assert_eq!(reserve.len(), RESERVE_BYTES as u64);
+        release_reserve(&d);
+        assert!(!d.join(RESERVE_FILE).exists());
         assert_eq!(
             std::fs::read_to_string(d.join("notes.txt")).unwrap(),
             "mine"

@@ -301,8 +301,13 @@ pub(crate) fn percentiles(v: &mut [f64]) -> Percentiles {
     }
 }
 
-/// Write `summary.json` into `dir` atomically ([`crate::output::write_atomic`]).
+/// Write `summary.json` into `dir` atomically ([`crate::output::write_atomic`]); a final one
+/// (any outcome but `running`) first gives back the space held for it
+/// ([`crate::output::RESERVE_FILE`]).
 pub fn write_summary(dir: &Path, summary: &Summary) -> Result<(), crate::output::OutputError> {
+    if summary.outcome != Outcome::Running {
+        crate::output::release_reserve(dir);
+    }
     let json = serde_json::to_string_pretty(summary).map_err(|e| crate::output::OutputError {
         path: dir.join("summary.json"),
         message: format!("cannot serialise the summary: {e}"),

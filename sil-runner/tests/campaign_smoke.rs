@@ -312,7 +312,7 @@ plant = []
     let err = String::from_utf8_lossy(&o.stderr);
     for key in [
         "colour: unknown key",
-        "defaults.end_time_s: must be > 0",
+        "defaults.end_time_s: must be in (0, 86400] s",
         "run[2].payload_kg[0]: must be in [0, 10000]",
         "run[2].expect.altitude_time_constant_s: needs lo < hi",
         "matrix[0].circle_radius_m: an axis needs at least one value",
@@ -529,8 +529,9 @@ fn plant_and_mode_reach_each_run_and_the_table_names_what_was_flown() {
         "{md}"
     );
 
-    // A run with no summary (killed by the wall-clock guard while the in-process aeroelastic
-    // plant trims or flies) is tabulated with the plant and mode it was configured to fly.
+    // A run stopped by the wall-clock guard (SIGTERM while the in-process aeroelastic plant
+    // trims or flies) ends `interrupted`, and is tabulated as a failure with the plant and
+    // mode it flew.
     let killed = dir.join("killed.toml");
     std::fs::write(
         &killed,
@@ -545,8 +546,11 @@ fn plant_and_mode_reach_each_run_and_the_table_names_what_was_flown() {
     let o = campaign(&killed, &out);
     assert_eq!(o.status.code(), Some(1), "{o:?}");
     let (h, rows) = read_csv(&out.join("outcomes.csv"));
-    assert!(!out.join("circle-6096-light/summary.json").exists());
-    assert_eq!(rows[0][col(&h, "outcome")], "process_failed");
+    assert_eq!(rows[0][col(&h, "outcome")], "interrupted");
+    assert!(
+        rows[0][col(&h, "exit")].contains("wall-clock guard"),
+        "{rows:?}"
+    );
     assert_eq!(rows[0][col(&h, "plant")], "aeroelastic-flexible");
     assert_eq!(rows[0][col(&h, "mode")], "inprocess");
     let _ = std::fs::remove_dir_all(&dir);

@@ -221,6 +221,72 @@ fn a_failed_write_ends_the_run_as_io_error_naming_the_file_with_whole_rows() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A 2-MiB tmpfs mounted on a fresh directory, unmounted when dropped; `None` where this
+/// process may not mount (not root, or no mount namespace rights).
+struct SmallDisk(PathBuf);
+
+impl SmallDisk {
+    fn mount(dir: &Path) -> Option<Self> {
+        let at = dir.join("disk");
+        std::fs::create_dir_all(&at).unwrap();
+        let ok = Command::new("mount")
+            .args(["-t", "tmpfs", "-o", "size=2m", "tmpfs"])
+            .arg(&at)
+            .stderr(Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success());
+        ok.then_some(Self(at))
+    }
+}
+
+impl Drop for SmallDisk {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(&self.0).status();
+    }
+}
+
+#[test]
+fn a_full_disk_ends_io_error_and_still_gets_its_final_summary() {
+    let dir = scratch("disk-full");
+    let Some(disk) = SmallDisk::mount(&dir) else {
+        eprintln!("skipped: cannot mount a tmpfs here (the file-size test covers the code path)");
+        return;
+    };
+    let file = climb(&dir, 600.0);
+    for mode in ["inprocess", "lockstep"] {
+        let out = disk.0.join(mode);
+        let o = run_cmd(&file, &out, &["--mode", mode, "--plant", "standin"])
+            .output()
+            .unwrap();
+        let all = format!("{}{}", String::from_utf8_lossy(&o.stdout), stderr(&o));
+        assert_eq!(code(&o), Some(4), "{mode}: {all}");
+        // The space held back for it lets the final summary say what happened.
+        let s = summary(&out);
+        assert_eq!(s["outcome"], "io_error", "{mode}: {s}");
+        let reason = s["reason"].as_str().unwrap();
+        assert!(
+            reason.contains("No space left on device")
+                && reason.contains(&out.display().to_string()),
+            "{mode}: {reason}"
+        );
+        let rows: Vec<usize> = CSVS
+            .iter()
+            .map(|f| {
+                let (n, whole) = whole_rows(&out.join(f));
+                assert!(whole, "{mode}: {f} ends in a partial row");
+                n
+            })
+            .collect();
+        assert!(
+            rows.iter().all(|n| *n == rows[0] && *n > 100),
+            "{mode}: {rows:?}"
+        );
+        std::fs::remove_dir_all(&out).unwrap();
+    }
+    drop(disk);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn a_reused_out_is_locked_while_in_use_and_cleared_of_the_previous_run() {
     let dir = scratch("reuse");
@@ -390,16 +456,9 @@ fn a_killed_runners_children_stop_cleanly_and_leave_nothing_behind() {
 #[test]
 fn option_values_are_range_checked_with_the_option_named() {
     let dir = scratch("options");
-    let file = climb(&dir, 10.0);
-    let check = |args: &[&str]| {
-        Command::new(EXE)
-            .arg("check")
-            .arg(&file)
-            .args(args)
-            .output()
-            .unwrap()
-    };
-    for (args, option, says) in [
+    let file = climb(&dir, 1.0);
+    let quick = ["--mode", "inprocess", "--plant", "standin", "--no-plots"];
+    for (i, (args, option, says)) in [
         (
             &["--deadlock-guard-s", "-1"][..],
             "--deadlock-guard-s",
@@ -435,8 +494,12 @@ fn option_values_are_range_checked_with_the_option_named() {
             "--end-time-s",
             "nearest: 1 s or 1.05 s",
         ),
-    ] {
-        let o = check(args);
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let out = dir.join(format!("out{i}"));
+        let o = run_cmd(&file, &out, &quick).args(args).output().unwrap();
         let err = stderr(&o);
         assert_eq!(code(&o), Some(2), "{args:?}: {err}");
         assert!(
@@ -445,26 +508,32 @@ fn option_values_are_range_checked_with_the_option_named() {
         );
         assert!(!err.contains("'--"), "{args:?}: clap's advice: {err}");
         assert!(err.len() < 300, "{args:?}: {err}");
+        // Refused before anything is written.
+        assert!(!out.exists(), "{args:?}");
+        // `check` takes the same options and refuses the same values.
+        let o = Command::new(EXE)
+            .arg("check")
+            .arg(&file)
+            .args(args)
+            .output()
+            .unwrap();
+        assert_eq!(code(&o), Some(2), "check {args:?}");
+        assert!(stderr(&o).contains(says), "check {args:?}: {}", stderr(&o));
     }
-    // The same checks guard `run`, before anything is written.
-    let out = dir.join("out");
-    let o = run_cmd(&file, &out, &["--deadlock-guard-s", "nan"])
-        .output()
-        .unwrap();
-    assert_eq!(code(&o), Some(2), "{}", stderr(&o));
-    assert!(!out.exists());
 
-    // 0.1 Hz: 5 s is half a control period.
+    // 0.1 Hz: 5 s is half a control period (it used to fly a whole one, 10 s).
     let slow = dir.join("slow.toml");
     std::fs::write(
         &slow,
         std::fs::read_to_string(&file)
             .unwrap()
-            .replace("control_rate_hz = 20.0", "control_rate_hz = 0.1"),
+            .replace("control_rate_hz = 20.0", "control_rate_hz = 0.1")
+            .replace("end_time_s = 1.0", "end_time_s = 10.0"),
     )
     .unwrap();
-    let o = Command::new(EXE)
-        .args(["check", slow.to_str().unwrap(), "--end-time-s", "5"])
+    let out = dir.join("slow-out");
+    let o = run_cmd(&slow, &out, &quick)
+        .args(["--end-time-s", "5"])
         .output()
         .unwrap();
     assert_eq!(code(&o), Some(2), "{}", stderr(&o));

@@ -268,7 +268,21 @@ fn the_summary_has_every_documented_key() {
     .unwrap();
     s.end_time_s = 10.0;
     let out = scratch("keys");
-    run_scenario(&s, "circle-6096-light", &quiet(&out)).unwrap();
+    let mut o = quiet(&out);
+    o.plots = true;
+    run_scenario(&s, "circle-6096-light", &o).unwrap();
+    // Every file of the run (a circle: all eight plots) is one the next run into the directory
+    // clears, and the space held back for the summary is given back.
+    for e in std::fs::read_dir(&out).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(
+            name == sil_runner::output::LOCK_FILE
+                || sil_runner::output::RUN_FILES.contains(&name.as_str()),
+            "{name} is not in RUN_FILES"
+        );
+    }
+    assert!(out.join("delta_r.svg").exists());
+    assert!(!out.join(sil_runner::output::RESERVE_FILE).exists());
     let sum: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     for key in [

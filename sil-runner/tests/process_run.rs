@@ -597,4 +597,18 @@ fn the_ph2006_vehicle_configures_the_flight_software_and_flies_in_lockstep() {
     assert_eq!(commands(&dir), commands(&inp));
     let telemetry = std::fs::read_to_string(dir.join("telemetry.csv")).unwrap();
     assert!(telemetry.lines().filter(|l| l.contains(",normal,")).count() > 1000);
+    // Every file of a lockstep run is one the next run into the directory clears.
+    assert_only_run_files(&dir);
+}
+
+/// Every file in `dir` is the lock or one of `sil_runner::output::RUN_FILES`.
+fn assert_only_run_files(dir: &Path) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(
+            name == sil_runner::output::LOCK_FILE
+                || sil_runner::output::RUN_FILES.contains(&name.as_str()),
+            "{name} is not in RUN_FILES"
+        );
+    }
 }
