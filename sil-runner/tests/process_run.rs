@@ -599,6 +599,8 @@ fn the_ph2006_vehicle_configures_the_flight_software_and_flies_in_lockstep() {
     assert!(telemetry.lines().filter(|l| l.contains(",normal,")).count() > 1000);
     // Every file of a lockstep run is one the next run into the directory clears.
     assert_only_run_files(&dir);
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&inp);
 }
 
 /// Every file in `dir` is the lock or one of `sil_runner::output::RUN_FILES`.
