@@ -230,9 +230,18 @@ fn a_diverging_plant_stops_with_its_time_and_cause_and_keeps_its_rows() {
     let t_stop = sum["sim_time_s"].as_f64().unwrap();
     assert!(t_stop > 5.0 && t_stop < 120.0, "{sum}");
     let reason = sum["reason"].as_str().unwrap();
+    // The time is k × period (10.100000000000001 s in f64 here), shown rounded to the
+    // nanosecond for reading; the figure to six significant digits.
     assert!(
-        reason.contains("h - h_c") && reason.contains(&format!("t = {t_stop} s")),
+        reason.contains("h - h_c")
+            && reason.contains(&format!("t = {} s", sil_runner::numfmt::time_s(t_stop))),
         "{reason}"
+    );
+    assert!(
+        !reason
+            .split(|c: char| !c.is_ascii_digit())
+            .any(|digits| digits.len() > 9),
+        "unrounded number in {reason}"
     );
     // Every file holds the rows up to and including the last good step.
     let steps = sum["steps"].as_u64().unwrap() as usize;
@@ -259,7 +268,21 @@ fn the_summary_has_every_documented_key() {
     .unwrap();
     s.end_time_s = 10.0;
     let out = scratch("keys");
-    run_scenario(&s, "circle-6096-light", &quiet(&out)).unwrap();
+    let mut o = quiet(&out);
+    o.plots = true;
+    run_scenario(&s, "circle-6096-light", &o).unwrap();
+    // Every file of the run (a circle: all eight plots) is one the next run into the directory
+    // clears, and the space held back for the summary is given back.
+    for e in std::fs::read_dir(&out).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(
+            name == sil_runner::output::LOCK_FILE
+                || sil_runner::output::RUN_FILES.contains(&name.as_str()),
+            "{name} is not in RUN_FILES"
+        );
+    }
+    assert!(out.join("delta_r.svg").exists());
+    assert!(!out.join(sil_runner::output::RESERVE_FILE).exists());
     let sum: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     for key in [
@@ -539,7 +562,7 @@ fn check_is_runs_set_up_and_refuses_what_run_would_refuse_by_key() {
         assert_eq!(o.status.code(), Some(2), "case {i}: {o:?}");
         assert!(err.contains(key), "case {i}: {err}");
     }
-    // --end-time-s on the command line is bounded the same way.
+    // --end-time-s on the command line is bounded the same way, and named as spelled there.
     let p = dir.join("ok.toml");
     std::fs::write(&p, &shipped).unwrap();
     let o = Command::new(exe)
@@ -557,7 +580,7 @@ fn check_is_runs_set_up_and_refuses_what_run_would_refuse_by_key() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2), "{o:?}");
     assert!(
-        String::from_utf8_lossy(&o.stderr).contains("end_time_s"),
+        String::from_utf8_lossy(&o.stderr).contains("--end-time-s"),
         "{o:?}"
     );
     let _ = std::fs::remove_dir_all(&dir);
