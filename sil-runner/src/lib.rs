@@ -6,6 +6,7 @@
 pub mod aeroelastic;
 pub mod campaign;
 pub mod faults;
+mod fly;
 pub mod input_errors;
 pub mod interrupt;
 pub mod limits;

@@ -79,7 +79,11 @@ struct FlightArgs {
     deadlock_guard_s: f64,
     /// Control periods without an answer before the plant applies its failsafe command (1 to
     /// 100000).
-    #[arg(long, default_value_t = i64::from(limits::DEFAULT_FAILSAFE_AFTER_PERIODS), allow_negative_numbers = true)]
+    #[arg(
+        long,
+        default_value_t = i64::from(limits::DEFAULT_FAILSAFE_AFTER_PERIODS),
+        allow_negative_numbers = true
+    )]
     failsafe_after_periods: i64,
     /// Simulated seconds flown after losing the flight software before stopping (more than 0,
     /// at most 3600).
