@@ -235,11 +235,16 @@ fn realtime_pacing_with_a_slow_fcs_accounts_for_every_frame() {
         ready_rx.recv().unwrap();
         let mut plant = PlantEndpoint::new(&ns, &qos).unwrap();
         assert!(plant.wait_for_fcs(Duration::from_secs(2)));
-        let mut commands = 0u64;
-        let mut first_answer = None;
-        let mut last_answer = None;
+        // The first frame is answered before the fast stream starts, so the FCS's sequence
+        // monitor starts at 0 however late its thread is scheduled: frames overwritten before
+        // its first read would otherwise be neither returned, superseded nor seen as lost.
+        plant.publish_sensor_frame(&frame(0)).unwrap();
+        let c0 = plant.wait_command_for(0).unwrap();
+        let mut commands = 1u64;
+        let mut first_answer = Some(c0.answers_seq);
+        let mut last_answer = Some(c0.answers_seq);
         let t0 = Instant::now();
-        for k in 0..N {
+        for k in 1..N {
             plant.publish_sensor_frame(&frame(k)).unwrap();
             if let Some(c) = plant.try_recv_command().unwrap() {
                 commands += 1;
