@@ -2,6 +2,7 @@
 //! and the `bench` timing of the beam solver.
 
 use super::error::CliError;
+use super::progress::Progress;
 use nalgebra::{Matrix3, Vector3};
 use sil_plant::beam::dynamics::{self, DynamicSettings, Integrator};
 use sil_plant::beam::model::{BeamModel, Boundary, Section, Segment};
@@ -172,7 +173,9 @@ pub fn simulate(
     let (mut de, mut dp, mut dl) = (0.0f64, 0.0f64, 0.0f64);
     let mut iterations = 0;
     let t0 = std::time::Instant::now();
+    let mut progress = Progress::new("simulate");
     for k in 1..=steps {
+        progress.report(|| format!("step {k} of {steps}"));
         let it = integ.step(&model, &mut state, sim.time_step_s, &NoLoads)?;
         iterations += it;
         let i = dynamics::invariants(&model, &state);
@@ -184,6 +187,7 @@ pub fn simulate(
         }
     }
     out.flush().map_err(io_error)?;
+    progress.finish();
     let wall = t0.elapsed().as_secs_f64();
     if json {
         let r = state.r_i_m[tip];
